@@ -6,6 +6,9 @@ acquisition) and each of the three acquisition controllers, in parallel processe
 (:func:`magrobust.sim.campaign.run_campaign`), and prints our recovery time, energy (eq. 35)
 and terminal errors beside the paper's.  ``--sweep`` adds the robustness comparison over
 constant storm factors 0.4 … 1.0 and ±20 % inertia error, a few seeds per point.
+``--tumbles N`` repeats the comparison from ``N`` seeded random initial tumbles (attitude
+uniform over SO(3), the default's 5.4 °/s rate in a random direction), so that the verdict
+does not rest on one arbitrary initial state, and counts how often each ordering holds.
 
 Choices (the paper prints none of these), identical for the three controllers:
 
@@ -40,7 +43,7 @@ Choices (the paper prints none of these), identical for the three controllers:
   0.4–0.8 with 30 min knots; seed 2009).
 
 Usage: ``python examples/chen2009_table1.py [--duration 35000] [--seed 2009]
-[--processes 2] [--sweep] [--out FILE]``.
+[--processes 2] [--sweep] [--tumbles N] [--out FILE]``.
 """
 
 from __future__ import annotations
@@ -62,7 +65,7 @@ from magrobust.sim.fsw.lti_controller import MuController
 from magrobust.sim.fsw.pd import ClassicalPDController
 from magrobust.sim.fsw.quasi_pd import CHEN2009_TRANSFORM, QuasiPDController
 from magrobust.sim.fsw.sequence import RecoverySequence
-from magrobust.sim.scenario import StormProfile, chen2009_storm_scenario
+from magrobust.sim.scenario import InitialState, StormProfile, chen2009_storm_scenario
 from magrobust.sim.spacecraft import Spacecraft
 
 #: Chen, Jing & Li (2009), Table I: recovery time (s), energy (A² m² s), terminal errors.
@@ -203,6 +206,53 @@ def sweep(
     ]
 
 
+def random_tumbles(count: int, seed: int = 1) -> list:
+    """``count`` initial tumbles: q_BO uniform over SO(3), ω_BO of the default's 5.4 °/s.
+
+    The wheel is stopped (the sequence spins it up), as in the default tumble.
+    """
+    default = chen2009_storm_scenario().initial
+    rate_rad_s = float(np.linalg.norm(default.omega_BO_B_rad_s))
+    rng = np.random.default_rng(seed)
+    tumbles = []
+    for _ in range(count):
+        q_BO = rng.normal(size=4)  # normalized: uniform on the unit 3-sphere, i.e. on SO(3)
+        omega = rng.normal(size=3)
+        omega *= rate_rad_s / np.linalg.norm(omega)
+        tumbles.append(InitialState(tuple(q_BO), tuple(omega), 0.0))
+    return tumbles
+
+
+def tumble_comparison(
+    count: int, duration_s: float = 35_000.0, seed: int = 2009, processes: int = 2
+) -> list:
+    """Table I from each of :func:`random_tumbles` ``(count)``: rows with a ``tumble`` index."""
+    cases, tumble_index = [], []
+    for index, initial in enumerate(random_tumbles(count)):
+        scenario = chen2009_storm_scenario(duration_s=duration_s, seed=seed, initial=initial)
+        for case in table_cases(scenario):
+            cases.append(case)
+            tumble_index.append(index)
+    campaign = run_campaign(cases, processes=processes)
+    rows = []
+    for index, case, result in zip(tumble_index, campaign.cases, campaign.results, strict=True):
+        row = {"tumble": index, **_row(case, result)}
+        start, t_s = row["acquisition_start_s"], result.histories["t_s"]
+        row["pitch_axis_error_at_acquisition_deg"] = (
+            None
+            if start is None
+            else float(result.histories["pitch_axis_error_deg"][np.searchsorted(t_s, start)])
+        )
+        rows.append(row)
+    return rows
+
+
+def paper_ordering(rows, key: str) -> bool:
+    """Whether ``key`` orders as in Table I: μ < quasi-PD < classical PD (unrecovered = ∞)."""
+    value = {row["controller"]: math.inf if row[key] is None else row[key] for row in rows}
+    return value["mu-synthesis"] < value["quasi-PD"] < value["classical PD"]
+
+
 def _fmt(value, spec=".4g"):
     return "—" if value is None else format(value, spec)
 
@@ -250,12 +300,46 @@ def print_sweep(rows) -> None:
             )
 
 
+def print_tumbles(rows) -> None:
+    """Per tumble: pitch-axis error at acquisition, the three results, orderings; then counts."""
+    print(f"{'tumble':>6s} {'pitch err at acq.':>17s}  "
+          + "  ".join(f"{label + ' s / J':>22s}" for label in PAPER_TABLE_I)
+          + "  time order  energy order")  # fmt: skip
+    counts = {"recovery_time_s": 0, "energy": 0}
+    tumbles = sorted({row["tumble"] for row in rows})
+    for index in tumbles:
+        group = [row for row in rows if row["tumble"] == index]
+        by_label = {row["controller"]: row for row in group}
+        cells = "  ".join(
+            f"{_fmt(by_label[label]['recovery_time_s'], '.0f'):>9s} / "
+            f"{by_label[label]['energy']:.3g}".rjust(22)
+            for label in PAPER_TABLE_I
+        )
+        orders = {key: paper_ordering(group, key) for key in counts}
+        for key, holds in orders.items():
+            counts[key] += holds
+        print(
+            f"{index:6d} {_fmt(group[0]['pitch_axis_error_at_acquisition_deg'], '.0f'):>16s}°  "
+            f"{cells}  "
+            f"{'yes' if orders['recovery_time_s'] else 'no':>10s}  "
+            f"{'yes' if orders['energy'] else 'no':>12s}"
+        )
+    print(
+        f"paper's ordering (μ < quasi-PD < classical PD) holds in recovery time for "
+        f"{counts['recovery_time_s']}/{len(tumbles)} tumbles, in energy for "
+        f"{counts['energy']}/{len(tumbles)}"
+    )
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=35_000.0, help="simulated time, s")
     parser.add_argument("--seed", type=int, default=2009)
     parser.add_argument("--processes", type=int, default=2)
     parser.add_argument("--sweep", action="store_true", help="storm × inertia robustness sweep")
+    parser.add_argument(
+        "--tumbles", type=int, default=0, help="also compare from N random initial tumbles"
+    )
     parser.add_argument("--out", default=None, help="write the rows as JSON to this file")
     args = parser.parse_args(argv)
     start = time.perf_counter()
@@ -265,6 +349,11 @@ def main(argv=None) -> int:
     if args.sweep:
         output["sweep"] = sweep(duration_s=args.duration, processes=args.processes)
         print_sweep(output["sweep"])
+    if args.tumbles:
+        output["tumbles"] = tumble_comparison(
+            args.tumbles, args.duration, args.seed, args.processes
+        )
+        print_tumbles(output["tumbles"])
     print(f"total wall time {time.perf_counter() - start:.1f} s")
     if args.out:
         with open(args.out, "w", encoding="utf-8") as handle:

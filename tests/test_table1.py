@@ -75,3 +75,28 @@ def test_recovery_time_ordering_of_table_i_in_the_short_scenario(short_table):
 def test_energy_ordering_of_table_i_in_the_short_scenario(short_table):
     energies = {k: r.energy for k, r in short_table.items()}
     assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
+
+
+def test_random_tumbles_are_seeded_uniform_and_keep_the_default_rate():
+    default_rate = np.linalg.norm(chen2009_storm_scenario().initial.omega_BO_B_rad_s)
+    tumbles = table1.random_tumbles(2000, seed=7)
+    assert table1.random_tumbles(3, seed=7) == tumbles[:3]
+    assert table1.random_tumbles(3, seed=8) != tumbles[:3]
+    q = np.array([t.q_BO for t in tumbles])
+    rates = np.linalg.norm([t.omega_BO_B_rad_s for t in tumbles], axis=1)
+    np.testing.assert_allclose(rates, default_rate, rtol=1e-12)
+    assert all(t.h_wheel_N_m_s == 0.0 for t in tumbles)
+    # Uniform on SO(3) ⇔ q uniform on the 3-sphere: E[q_i²] = 1/4 (std of the mean of 2,000
+    # samples 0.25/√2000 = 0.0056; 4σ tolerance).
+    np.testing.assert_allclose(np.mean(q**2, axis=0), 0.25, atol=0.023)
+
+
+def test_paper_ordering_counts_an_unrecovered_run_as_slowest():
+    def rows(mu, quasi, pd):
+        values = {"mu-synthesis": mu, "quasi-PD": quasi, "classical PD": pd}
+        return [{"controller": k, "recovery_time_s": v} for k, v in values.items()]
+
+    assert table1.paper_ordering(rows(1.0, 2.0, 3.0), "recovery_time_s")
+    assert table1.paper_ordering(rows(1.0, 2.0, None), "recovery_time_s")
+    assert not table1.paper_ordering(rows(1.0, None, 3.0), "recovery_time_s")
+    assert not table1.paper_ordering(rows(2.0, 1.0, 3.0), "recovery_time_s")

@@ -5,7 +5,8 @@ noise and seed for all three) with the recovery sequence of §II (wheel spin-up,
 acquisition) and each of the three acquisition controllers, in parallel processes
 (:func:`magrobust.sim.campaign.run_campaign`), and prints our recovery time, energy (eq. 35)
 and terminal errors beside the paper's.  ``--sweep`` adds the robustness comparison over
-constant storm factors 0.4 … 1.0 and ±20 % inertia error, a few seeds per point.
+constant storm factors 0.4 … 1.0 and ±20 % inertia error, a few seeds per point (each seed
+its own random initial tumble and sensor noise).
 ``--tumbles N`` repeats the comparison from ``N`` seeded random initial tumbles (attitude
 uniform over SO(3), the default's 5.4 °/s rate in a random direction), so that the verdict
 does not rest on one arbitrary initial state, and counts how often each ordering holds.
@@ -43,7 +44,7 @@ Choices (the paper prints none of these), identical for the three controllers:
   0.4–0.8 with 30 min knots; seed 2009).
 
 Usage: ``python examples/chen2009_table1.py [--duration 35000] [--seed 2009]
-[--processes 2] [--sweep] [--tumbles N] [--out FILE]``.
+[--processes 2] [--sweep] [--tumbles N] [--plot DIR] [--out FILE]``.
 """
 
 from __future__ import annotations
@@ -188,18 +189,28 @@ def sweep(
     duration_s: float = 35_000.0,
     processes: int = 2,
 ) -> list:
-    """Robustness beyond the paper: constant storm factor × inertia error × seed, 3 controllers."""
+    """Robustness beyond the paper: constant storm factor × inertia error × seed, 3 controllers.
+
+    Each seed sets the sensor noise and its own initial tumble, ``random_tumbles(1, seed)``
+    (the default tumble leaves the pitch axis 158° from the target, where the quasi-PD
+    stalls and the μ law barely recovers, which would make every point the same story).
+    """
     cases, keys = [], []
     for factor in storm_factors:
         storm = StormProfile(mode="constant", min_factor=0.4, max_factor=1.0, factors=(factor,) * 3)
         for scale in inertia_scales:
             craft = perturbed_spacecraft(scale)
             for seed in seeds:
-                scenario = chen2009_storm_scenario(duration_s=duration_s, seed=seed, storm=storm)
+                scenario = chen2009_storm_scenario(
+                    duration_s=duration_s,
+                    seed=seed,
+                    storm=storm,
+                    initial=random_tumbles(1, seed)[0],
+                )
                 for case in table_cases(scenario, craft):
                     cases.append(case)
                     keys.append((factor, scale, seed))
-    campaign = run_campaign(cases, processes=processes)
+    campaign = run_campaign(cases, processes=processes, progress=True)
     return [
         {"storm_factor": k[0], "inertia_scale": k[1], "seed": k[2], **_row(c, r)}
         for k, c, r in zip(keys, campaign.cases, campaign.results, strict=True)
@@ -233,7 +244,7 @@ def tumble_comparison(
         for case in table_cases(scenario):
             cases.append(case)
             tumble_index.append(index)
-    campaign = run_campaign(cases, processes=processes)
+    campaign = run_campaign(cases, processes=processes, progress=True)
     rows = []
     for index, case, result in zip(tumble_index, campaign.cases, campaign.results, strict=True):
         row = {"tumble": index, **_row(case, result)}
@@ -331,6 +342,69 @@ def print_tumbles(rows) -> None:
     )
 
 
+_COLOURS = {"classical PD": "tab:gray", "quasi-PD": "tab:blue", "mu-synthesis": "tab:red"}
+
+
+def _plot_rows(axes, rows, x_key, x_offsets):
+    """Recovery time and energy against ``x_key``; median and range per x and controller.
+
+    Unrecovered runs are drawn as ``×`` at the top of the time panel (they count as slowest);
+    dashed lines are the paper's Table I values.
+    """
+    top = 1.05 * max((r["recovery_time_s"] or 0.0) for r in rows)
+    for label, offset in zip(PAPER_TABLE_I, x_offsets, strict=True):
+        for panel, key in zip(axes, ("recovery_time_s", "energy"), strict=True):
+            xs = sorted({r[x_key] for r in rows if r["controller"] == label})
+            values = [
+                [r[key] for r in rows if r["controller"] == label and r[x_key] == x] for x in xs
+            ]
+            spread = [
+                (x + offset, float(np.median(ok)), min(ok), max(ok))
+                for x, group in zip(xs, values, strict=True)
+                if (ok := [v for v in group if v is not None])
+            ]
+            if spread:
+                x_ok, med, low, high = (np.array(c) for c in zip(*spread, strict=True))
+                panel.errorbar(
+                    x_ok, med, yerr=[med - low, high - med], fmt="o", ms=4, capsize=2,
+                    color=_COLOURS[label], label=label if key == "energy" else None,
+                )  # fmt: skip
+            panel.axhline(PAPER_TABLE_I[label][key], color=_COLOURS[label], ls="--", lw=0.8)
+            failed = [x + offset for x, g in zip(xs, values, strict=True) if None in g]
+            if key == "recovery_time_s" and failed:
+                panel.plot(failed, [top] * len(failed), "x", color=_COLOURS[label], ms=6)
+    axes[0].set_ylabel("recovery time (s)\n× not recovered, -- paper")
+    axes[1].set_ylabel("energy J, eq. (35) (A² m² s)")
+    axes[1].legend(fontsize=8)
+
+
+def save_plots(output: dict, directory: str) -> list:
+    """PNG figures of the sweep and the tumble comparison in ``output``; returns the paths."""
+    from matplotlib.figure import Figure
+
+    from magrobust.report.figures import save_png
+
+    paths = []
+    figures = {
+        "sweep": ("storm_factor", (-0.015, 0.0, 0.015), "constant storm factor (field fraction)",
+                  "median and range over ±20 % inertia and the seeds"),
+        "tumbles": ("pitch_axis_error_at_acquisition_deg", (-1.5, 0.0, 1.5),
+                    "pitch-axis error when acquisition starts (°)", "random initial tumbles"),
+    }  # fmt: skip
+    for name, (x_key, offsets, x_label, what) in figures.items():
+        rows = [r for r in output.get(name, ()) if r.get(x_key) is not None]
+        if not rows:
+            continue
+        fig = Figure(figsize=(7.0, 5.0))
+        axes = fig.subplots(2, 1, sharex=True)
+        _plot_rows(axes, rows, x_key, offsets)
+        axes[1].set_xlabel(x_label)
+        fig.suptitle(f"Chen, Jing & Li (2009) Table I controllers: {what}")
+        fig.tight_layout()
+        paths.append(save_png(fig, f"{directory}/chen2009_table1_{name}.png"))
+    return paths
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=35_000.0, help="simulated time, s")
@@ -340,6 +414,7 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--tumbles", type=int, default=0, help="also compare from N random initial tumbles"
     )
+    parser.add_argument("--plot", default=None, help="write PNG figures to this folder")
     parser.add_argument("--out", default=None, help="write the rows as JSON to this file")
     args = parser.parse_args(argv)
     start = time.perf_counter()
@@ -354,6 +429,9 @@ def main(argv=None) -> int:
             args.tumbles, args.duration, args.seed, args.processes
         )
         print_tumbles(output["tumbles"])
+    if args.plot:
+        for path in save_plots(output, args.plot):
+            print(f"wrote {path}")
     print(f"total wall time {time.perf_counter() - start:.1f} s")
     if args.out:
         with open(args.out, "w", encoding="utf-8") as handle:

@@ -100,3 +100,28 @@ def test_paper_ordering_counts_an_unrecovered_run_as_slowest():
     assert table1.paper_ordering(rows(1.0, 2.0, None), "recovery_time_s")
     assert not table1.paper_ordering(rows(1.0, None, 3.0), "recovery_time_s")
     assert not table1.paper_ordering(rows(2.0, 1.0, 3.0), "recovery_time_s")
+
+
+def test_save_plots_draws_the_sweep_and_tumbles_with_unrecovered_runs(tmp_path):
+    def row(label, x_key, x, time_s, energy):
+        return {"controller": label, x_key: x, "recovery_time_s": time_s, "energy": energy}
+
+    output = {
+        "sweep": [
+            row(label, "storm_factor", f, t, 1e5)
+            for label in table1.PAPER_TABLE_I
+            for f, t in ((0.4, 2e4), (0.4, None), (1.0, 1e4))
+        ],
+        "tumbles": [
+            row(label, "pitch_axis_error_at_acquisition_deg", 50.0 + k, 1e4 + k, 2e5)
+            for label in table1.PAPER_TABLE_I
+            for k in range(2)
+        ],
+    }
+    paths = table1.save_plots(output, str(tmp_path))
+    assert [p.name for p in paths] == [
+        "chen2009_table1_sweep.png",
+        "chen2009_table1_tumbles.png",
+    ]
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
+    assert table1.save_plots({}, str(tmp_path)) == []

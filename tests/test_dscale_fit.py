@@ -54,7 +54,47 @@ def _sorted(roots):
     return np.sort_complex(np.asarray(roots, dtype=complex))
 
 
-def _assert_stable_minimum_phase(fit: MagnitudeFit, realization_rtol=1e-9):
+# Realization accuracy.  A biproper state space evaluates D(jω) = C (jωI − A)⁻¹B + D(∞).  Where
+# |D(jω)| ≪ D(∞) that sum cancels: rounding C by ε relative moves it by about ε D(∞), so no
+# realization stored in double precision reproduces |D(jω)| better than ε D(∞)/|D(jω)|
+# relative (and D⁻¹ no better than ε |D(jω)|/D(∞)).  Rounding a root r by ε relative moves
+# the response by ε |r|/|jω − r| (about ε/ζ at a resonance of damping ζ), in every form, the
+# factored one included.  The allowed error is the product of the two,
+#     ε · max(1, D(∞)/|D(jω)|) · (1 + Σ_r |r|/|jω − r|)     (sum over poles and zeros),
+# times REALIZATION_ROUNDING_FACTOR for the operation count of the evaluation and what is left
+# of the realization's own loss.  Over 5400 fits of random data like _magnitude_data's below
+# (orders up to 5) the largest ratio of error to that product was 25, and on random-walk
+# fits of orders 8-20 it was 17; a cascade pairing each pole with the nearest zeros (the
+# realization before) exceeded 100 on 1 % of the same fits and reached 4·10⁸.
+REALIZATION_ROUNDING_FACTOR = 100.0
+
+
+def _root_conditioning(fit: MagnitudeFit):
+    """``1 + Σ_r |r|/|jω − r|`` over the poles and zeros, on the grid."""
+    roots = np.concatenate([fit.zeros_rad_s, fit.poles_rad_s])
+    s = 1j * fit.omega_rad_s[:, None]
+    return 1.0 + np.sum(np.abs(roots) / np.abs(s - roots), axis=1)
+
+
+def _assert_realization_accurate(fit: MagnitudeFit):
+    """The realization, its inverse, the reported roots and magnitude agree on the grid."""
+    omega, magnitude = fit.omega_rad_s, fit.fitted_magnitude
+    unit = np.finfo(float).eps * REALIZATION_ROUNDING_FACTOR * _root_conditioning(fit)
+    cancellation = fit.gain / magnitude  # D(∞)/|D(jω)|
+    factored = np.abs(_response(fit.zeros_rad_s, fit.poles_rad_s, fit.gain, omega))
+    np.testing.assert_array_less(np.abs(factored / magnitude - 1.0), unit)
+    d = _evaluate(fit.system, omega)
+    d_inv = _evaluate(fit.inverse_system, omega)
+    np.testing.assert_array_less(
+        np.abs(np.abs(d) / magnitude - 1.0), unit * np.maximum(1.0, cancellation)
+    )
+    np.testing.assert_array_less(
+        np.abs(d * d_inv - 1.0),
+        unit * (np.maximum(1.0, cancellation) + np.maximum(1.0, 1.0 / cancellation)),
+    )
+
+
+def _assert_stable_minimum_phase(fit: MagnitudeFit):
     omega = fit.omega_rad_s
     lo, hi = omega[0] / ROOT_RANGE_FACTOR, omega[-1] * ROOT_RANGE_FACTOR
     assert fit.system.nstates == fit.order == fit.inverse_system.nstates
@@ -68,11 +108,7 @@ def _assert_stable_minimum_phase(fit: MagnitudeFit, realization_rtol=1e-9):
         complex_roots = roots[np.abs(roots.imag) > 1e-9 * magnitude]
         damping = -complex_roots.real / np.abs(complex_roots)
         assert np.all(damping >= fit.min_damping * (1 - 1e-9))
-    # The realization, its inverse and the reported magnitude agree on the grid.
-    d = _evaluate(fit.system, omega)
-    d_inv = _evaluate(fit.inverse_system, omega)
-    np.testing.assert_allclose(np.abs(d), fit.fitted_magnitude, rtol=realization_rtol)
-    np.testing.assert_allclose(d * d_inv, 1.0, rtol=realization_rtol, atol=realization_rtol)
+    _assert_realization_accurate(fit)
     err_db = 20 * np.log10(fit.fitted_magnitude / fit.magnitude)
     assert fit.max_error_db == pytest.approx(np.max(np.abs(err_db)), rel=1e-9, abs=1e-12)
     assert fit.rms_error_db == pytest.approx(np.sqrt(np.mean(err_db**2)), rel=1e-9, abs=1e-12)
@@ -108,6 +144,20 @@ KNOWN_SYSTEMS = {
         [-0.1, *_pair(1.0, 0.5), -300.0],
         0.2,
         np.logspace(-4, 3, 100),
+    ),
+    # The next two need a lead and a lag section active at the same frequencies; a cascade
+    # of nearest-frequency pairs loses 10⁵–10⁶ times the realization bound on them.
+    "bump, +80 dB over eight decades (lead and lag at once)": (
+        [*_pair(0.01, 0.15), *_pair(1e5, 0.1)],
+        [*_pair(1.0, 0.1), *_pair(20.0, 0.1)],
+        1.0,
+        np.logspace(-3, 5.5, 120),
+    ),
+    "5th order, odd real roots far apart": (
+        [*_pair(100.0, 0.2), *_pair(1e5, 0.1), -1e8],
+        [*_pair(1e4, 0.7), *_pair(1e7, 0.7), -30.0],
+        1.0,
+        np.logspace(0.5, 8.5, 120),
     ),
 }
 
@@ -246,18 +296,13 @@ def _magnitude_data(draw):
     return omega, magnitude, order, weight
 
 
-# Evaluating a state-space section with unit feedthrough where its gain is g loses about
-# ε/g relative; fits of random data on eight-decade grids can need sections with g ~ 1e-7.
-RANDOM_DATA_REALIZATION_RTOL = 1e-6
-
-
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_magnitude_data())
 def test_fit_is_always_stable_and_minimum_phase(data):
     omega, magnitude, order, weight = data
     fit = fitmagfrd(omega, magnitude, order, weight=weight)
     assert fit.order <= order
-    _assert_stable_minimum_phase(fit, RANDOM_DATA_REALIZATION_RTOL)
+    _assert_stable_minimum_phase(fit)
     assert np.isfinite(fit.max_error_db) and fit.rms_error_db <= fit.max_error_db + 1e-12
 
 
@@ -267,7 +312,7 @@ def test_fit_dscale_is_always_stable_and_minimum_phase(data):
     omega, magnitude, order, weight = data
     fit = fit_dscale(omega, magnitude, max_order=order, weight=weight)
     assert fit.order <= order
-    _assert_stable_minimum_phase(fit, RANDOM_DATA_REALIZATION_RTOL)
+    _assert_stable_minimum_phase(fit)
 
 
 @settings(max_examples=20, deadline=None)

@@ -28,17 +28,28 @@ it and the gain is refitted.  Every bound that is reached is reported in
 :attr:`MagnitudeFit.notes`.  There is no guarantee of the global optimum: on noisy data a
 fit may be a few per cent worse in squared log error than the best of many random starts.
 
+The fit and its inverse are realized in state space by whichever of a few forms reproduces
+the factored response best on the grid: cascades of first- and second-order sections (the
+groupings of roots into sections ranked by a first-order rounding bound), the parallel
+form, and those cascades with sections merged into a scaled observer-canonical block.  On
+the grid ``|D(jω)|`` is then reproduced to a small multiple of
+``ε max(1, D(∞)/|D(jω)|) (1 + Σ_r |r|/|jω − r|)`` relative: the first factor is the
+cancellation in ``C (jωI − A)⁻¹B + D(∞)`` that no realization avoids where ``|D(jω)|`` is far
+below ``D(∞)``, the second the conditioning of the roots ``r`` themselves.
+
 Errors are reported in dB of magnitude: ``20 log10(|D(jω)| / |d(jω)|)``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from itertools import combinations
 
 import control as ct
 import numpy as np
 import slycot
+from scipy.optimize import linear_sum_assignment
 
 from magrobust.errors import InvalidInputError, SolverError
 from magrobust.synthesis.dscale_start import (
@@ -78,7 +89,8 @@ class MagnitudeFit:
     Attributes
     ----------
     system : control.StateSpace
-        Continuous-time SISO fit ``D(s)``, biproper, stable and minimum-phase.
+        Continuous-time SISO fit ``D(s)``, biproper, stable and minimum-phase (for its
+        accuracy on the grid see the module docstring).
     inverse_system : control.StateSpace
         ``D(s)⁻¹``, also stable and minimum-phase.
     order : int
@@ -386,13 +398,95 @@ def _clamp_real_pairs(sec: _Sections, lo, hi):
     return _Sections(wn, zeta, sec.single), changed
 
 
+def _magnitude(gain, zeros: _Sections, poles: _Sections, w):
+    """``|D(jω)|`` at normalized frequencies ``w``, as a product of exactly evaluated factors.
+
+    ``|jω − r|² = (ω_n² − ω²)² + (2ζω_nω)²`` for a pair with ``ω_n² − ω²`` formed as
+    ``(ω_n − ω)(ω_n + ω)``, so lightly damped factors lose no digits near resonance.
+    """
+
+    def squared(sec):
+        col = w[:, None]
+        detune = (sec.pair_wn - col) * (sec.pair_wn + col)
+        pairs = detune * detune + (2.0 * sec.pair_zeta * sec.pair_wn * col) ** 2
+        return np.hstack([pairs, col * col + sec.single**2])
+
+    return gain * np.prod(np.sqrt(squared(zeros) / squared(poles)), axis=1)
+
+
+# --- Realization -------------------------------------------------------------------------------
+#
+# A biproper state space evaluates D(jω) as C (jωI − A)⁻¹B + D(∞).  Where |D(jω)| ≪ |D(∞)| that
+# sum cancels, and any realization stored in double precision loses ε |D(∞)| / |D(jω)|
+# relative there (perturbing C by ε relative moves the sum by ε |D(∞)|); near a lightly
+# damped root r every form, the factored one included, loses ε |r| / |jω − r|.  Structure can
+# add much more.  A cascade of unit-feedthrough sections loses ε / |g_k(jω)| in each section
+# k whose own gain is small, even where the product is not (a lead section and a lag section
+# active at the same frequency); which roots share a section, and the order of the sections,
+# decide how much.  A sum of first- and second-order terms (parallel form) avoids that but
+# cancels between large residues when poles are close.  The observer canonical form with
+# states scaled by the pole magnitudes evaluates numerator and denominator in one Horner-like
+# sweep and avoids both, but its eigenvalues, as an eigenvalue solver computes them, can miss
+# widely spread poles.  So several forms are built and measured on the grid against the
+# factored response, and the most accurate kept: forms with exact poles (cascade, parallel)
+# unless a merged (observer-form) block is clearly better and keeps the poles.
+
+_MAX_PAIRINGS = 256  # groupings of roots into cascade sections that are scored
+_PAIRINGS_MEASURED = 6  # the best-scored ones are realized and measured
+_MERGED_MAX_ORDER = 10  # largest order tried in observer form
+_MERGED_PREFERENCE = 2.0  # a merged block must be this much more accurate to be used
+_EIGENVALUE_RTOL = 1e-10  # of |Re p|: a merged block whose eigenvalues miss the poles is rejected
+
+
 def _units(sec: _Sections):
-    """Complex pairs ``(ω_n, ζ)`` and real root frequencies (rad/s, normalized) of a set."""
+    """Complex pairs ``(ω_n, ζ)`` and real root frequencies (normalized), each sorted."""
     under = sec.pair_zeta <= 1.0
     wn, zeta = sec.pair_wn[~under], sec.pair_zeta[~under]
     fast = wn * (zeta + np.sqrt(zeta * zeta - 1.0))
     reals = np.concatenate([fast, wn * wn / fast, sec.single])
-    return list(zip(sec.pair_wn[under], sec.pair_zeta[under], strict=True)), sorted(reals)
+    pairs = sorted(zip(sec.pair_wn[under], sec.pair_zeta[under], strict=True))
+    return [(float(w), float(z)) for w, z in pairs], sorted(float(r) for r in reals)
+
+
+def _pairings(zeros: _Sections, poles: _Sections, limit):
+    """Up to ``limit`` groupings of the roots into sections ``(b1, b0, poles)``.
+
+    A section is ``(s + b1)/(s + p)`` (``b0`` None, poles ``("real", p)``) or
+    ``(s² + b1 s + b0)/d(s)`` with poles ``("pair", ω_n, ζ)`` or ``("real", fast, slow)``: a
+    pole pair takes a zero pair or two real zeros, a real pole a real zero, or a second real
+    pole and a zero pair.  Roots are taken lowest first, so the first grouping matches
+    neighbours.
+    """
+    zero_pairs, zero_reals = _units(zeros)
+    pole_pairs, pole_reals = _units(poles)
+    found = []
+
+    def extend(prefix, zp, zr, pp, pr):
+        if len(found) >= limit:
+            return
+        if not pp and not pr:
+            found.append(prefix)
+            return
+        if pp and (not pr or pp[0][0] <= pr[0]):
+            (wp, zeta), rest = pp[0], pp[1:]
+            for i, (wz, zz) in enumerate(zp):
+                section = (2.0 * zz * wz, wz * wz, ("pair", wp, zeta))
+                extend([*prefix, section], zp[:i] + zp[i + 1 :], zr, rest, pr)
+            for i, j in combinations(range(len(zr)), 2):
+                others = [r for k, r in enumerate(zr) if k not in (i, j)]
+                section = (zr[i] + zr[j], zr[i] * zr[j], ("pair", wp, zeta))
+                extend([*prefix, section], zp, others, rest, pr)
+            return
+        p, rest = pr[0], pr[1:]
+        for i, z in enumerate(zr):
+            extend([*prefix, (z, None, ("real", p))], zp, zr[:i] + zr[i + 1 :], pp, rest)
+        for j, q in enumerate(rest):
+            for i, (wz, zz) in enumerate(zp):
+                section = (2.0 * zz * wz, wz * wz, ("real", max(p, q), min(p, q)))
+                extend([*prefix, section], zp[:i] + zp[i + 1 :], zr, pp, rest[:j] + rest[j + 1 :])
+
+    extend([], zero_pairs, zero_reals, pole_pairs, pole_reals)
+    return found
 
 
 def _take_nearest(values, target, count):
@@ -401,16 +495,12 @@ def _take_nearest(values, target, count):
     return [values.pop(i) for i in sorted(chosen, reverse=True)]
 
 
-def _sections_for_realization(zeros: _Sections, poles: _Sections):
-    """Pair every pole unit with the zeros nearest in frequency.
-
-    A section ``n(s)/d(s)`` realized with unit feedthrough loses ``ε |n(∞)/d(∞)| / |n/d|``
-    where its gain is small, so sections whose zeros and poles are far apart would throw
-    digits away; pairing neighbours keeps every section's gain near one.
-    """
+def _nearest_grouping(zeros: _Sections, poles: _Sections):
+    """Sections pairing every pole unit with the zeros nearest in frequency (a heuristic
+    that complements the scored groupings on high orders)."""
     zero_pairs, zero_reals = _units(zeros)
     pole_pairs, pole_reals = _units(poles)
-    out = []  # entries (b1, b0, poles) with poles ("pair", ω_n, ζ) or ("real", r1[, r2])
+    out = []
     for wp, zp in pole_pairs:
         near_pair = min(zero_pairs, key=lambda z: abs(np.log(z[0] / wp)), default=None)
         pair_distance = np.inf if near_pair is None else abs(np.log(near_pair[0] / wp))
@@ -425,9 +515,38 @@ def _sections_for_realization(zeros: _Sections, poles: _Sections):
     for wz, zz in zero_pairs:
         r1, r2 = _take_nearest(pole_reals, wz, 2)
         out.append((2.0 * zz * wz, wz * wz, ("real", max(r1, r2), min(r1, r2))))
-    for z, p in zip(sorted(zero_reals), sorted(pole_reals), strict=True):
+    for z, p in zip(zero_reals, pole_reals, strict=True):
         out.append((z, None, ("real", p)))
     return out
+
+
+def _section_response(section, s):
+    """Response of one monic section at normalized ``s = jω``."""
+    b1, b0, poles = section
+    if b0 is None:
+        return (s + b1) / (s + poles[1])
+    if poles[0] == "pair":
+        den = s * s + 2.0 * poles[2] * poles[1] * s + poles[1] ** 2
+    else:
+        den = (s + poles[1]) * (s + poles[2])
+    return (s * s + b1 * s + b0) / den
+
+
+def _ordered_with_score(sections, s):
+    """Sections ordered lowest static gain first, and a first-order bound of their error.
+
+    A section's output ``y_k = y_{k−1} + c_k x_k`` cancels by ``|y_{k−1}/y_k| = 1/|g_k|``,
+    and the cascade's output sums all increments, so partial products ``|y_k|`` above the
+    final one cost too.  Gains below one first keep the partial products between ``|u|`` and
+    ``|y|`` where the sections are lags or leads throughout.  The score is the worst ratio of
+    that bound to the unavoidable ``max(1, 1/|y|)``.
+    """
+    ordered = sorted(sections, key=lambda section: abs(_section_response(section, 0j)))
+    partial = np.cumprod(np.abs([_section_response(section, s) for section in ordered]), axis=0)
+    final = partial[-1]
+    previous = np.vstack([np.ones_like(final), partial[:-1]])
+    bound = np.sum(np.maximum(1.0, previous / partial), axis=0) + np.sum(partial, axis=0) / final
+    return ordered, float(np.max(bound / np.maximum(1.0, 1.0 / final)))
 
 
 def _section_state_space(b1, b0, poles, w_c):
@@ -449,20 +568,179 @@ def _section_state_space(b1, b0, poles, w_c):
     return a, np.array([[1.0], [0.0]]), np.array([[c1, ((b0 - fast * slow) - c1 * slow) / fast]])
 
 
-def _realize(gain, zeros: _Sections, poles: _Sections, w_c):
-    """Cascade of biproper sections ``gain ∏ n_i(s)/d_i(s)``; poles exact by construction."""
+def _merged(sections):
+    """Numerator and denominator (constant term first) and sorted pole magnitudes of the
+    product of sections; every coefficient is a sum of positive terms, so it is exact to a
+    few ε."""
+    num, den, magnitudes = np.ones(1), np.ones(1), []
+    for b1, b0, poles in sections:
+        num = np.convolve(num, [b1, 1.0] if b0 is None else [b0, b1, 1.0])
+        if poles[0] == "pair":
+            wn, zeta = poles[1], poles[2]
+            den = np.convolve(den, [wn * wn, 2.0 * zeta * wn, 1.0])
+            magnitudes += [wn, wn]
+        else:
+            for p in poles[1:]:
+                den = np.convolve(den, [p, 1.0])
+                magnitudes.append(p)
+    return num, den, np.sort(magnitudes)
+
+
+def _observer_form(sections, w_c):
+    """``(A, B, C)`` (rad/s) of the observer canonical form of a product of sections.
+
+    With ``ξ_i = s^i x / σ_i`` (``x = u/d``) and ``σ_i`` the product of the ``i`` smallest
+    pole magnitudes (Newton-polygon scaling), every entry is of the order of a pole
+    magnitude; the form used is the transpose of that controllable form (same transfer
+    function), whose evaluation runs like Horner's scheme.
+    """
+    num, den, magnitudes = _merged(sections)
+    n = den.size - 1
+    sigma = np.concatenate([[1.0], np.cumprod(magnitudes[:-1])])
+    a = np.zeros((n, n))
+    a[np.arange(n - 1), np.arange(1, n)] = magnitudes[:-1]
+    a[n - 1, :] = -den[:n] * sigma / sigma[-1]
+    c = (num[:n] - den[:n]) * sigma / sigma[-1]
+    b_out = np.zeros((1, n))
+    b_out[0, -1] = 1.0
+    return a.T * w_c, c[:, None] * w_c, b_out
+
+
+def _cascade(pieces, w_c):
+    """``(A, B, C)`` (rad/s) of the series connection of unit-feedthrough pieces.
+
+    A piece is one section (realized by :func:`_section_state_space`) or several merged into
+    one block in observer form.
+    """
     a_tot = np.zeros((0, 0))
     b_tot = np.zeros((0, 1))
     c_tot = np.zeros((1, 0))
-    for section in _sections_for_realization(zeros, poles):
-        a, b, c = _section_state_space(*section, w_c)
-        n0, n1 = a_tot.shape[0], a.shape[0]  # series; every section has unit feedthrough
+    for piece in pieces:
+        if len(piece) == 1:
+            a, b, c = _section_state_space(*piece[0], w_c)
+        else:
+            a, b, c = _observer_form(piece, w_c)
+        n0, n1 = a_tot.shape[0], a.shape[0]
         a_new = np.zeros((n0 + n1, n0 + n1))
         a_new[:n0, :n0] = a_tot
         a_new[n0:, :n0] = b @ c_tot
         a_new[n0:, n0:] = a
         a_tot, b_tot, c_tot = a_new, np.vstack([b_tot, b]), np.hstack([c_tot, c])
-    return ct.ss(a_tot, b_tot, gain * c_tot, [[gain]], dt=0)
+    return a_tot, b_tot, c_tot
+
+
+def _parallel_form(zeros: _Sections, poles: _Sections, w_c):
+    """``(A, B, C)`` (rad/s) of ``n(s)/d(s) − 1`` as a sum of first- and second-order terms.
+
+    Poles stay exact (diagonal and rotation blocks); residues come from the factored
+    response.  None when two poles coincide (no such form exists).
+    """
+    zero_roots, pole_roots = zeros.roots(), poles.roots()
+    real = np.abs(pole_roots.imag) <= 0.0
+    blocks, inputs, outputs = [], [], []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i, p in enumerate(pole_roots):
+            if p.imag < 0.0:
+                continue
+            others = np.delete(pole_roots, i)
+            residue = np.prod(p - zero_roots) / np.prod(p - others)
+            if not np.isfinite(residue):
+                return None
+            if real[i]:
+                scale = np.sqrt(abs(residue.real))
+                blocks.append([[p.real]])
+                inputs.append([scale])
+                outputs.append([np.sign(residue.real) * scale if scale else 0.0])
+            else:
+                # r/(s − p) + conj: with B = [β, 0], C = [2 Re r, 2 Im r]/β.
+                scale = np.sqrt(2.0 * abs(residue))
+                blocks.append([[p.real, p.imag], [-p.imag, p.real]])
+                inputs.append([scale, 0.0])
+                outputs.append([2.0 * residue.real / scale, 2.0 * residue.imag / scale])
+    n = pole_roots.size
+    a = np.zeros((n, n))
+    k = 0
+    for block in blocks:
+        m = len(block)
+        a[k : k + m, k : k + m] = block
+        k += m
+    b = np.concatenate(inputs)[:, None]
+    c = np.concatenate(outputs)[None, :]
+    return a * w_c, b * w_c, c
+
+
+def _merged_pieces(sections):
+    """The cascade of ``sections`` with each pair of neighbours merged in turn, then all."""
+    for k in range(len(sections) - 1):
+        yield [[s] for s in sections[:k]] + [sections[k : k + 2]] + [[s] for s in sections[k + 2 :]]
+    if len(sections) > 2:
+        yield [sections]
+
+
+def _poles_kept(a, poles_rad_s):
+    """Whether the eigenvalues of ``a`` are the intended poles to ``_EIGENVALUE_RTOL``."""
+    eig = np.linalg.eigvals(a)
+    cost = np.abs(eig[:, None] - poles_rad_s[None, :]) / np.abs(poles_rad_s.real)[None, :]
+    rows, cols = linear_sum_assignment(cost)
+    return bool(np.all(cost[rows, cols] <= _EIGENVALUE_RTOL))
+
+
+def _relative_error(abc, gain, omega, reference):
+    """Worst ``|H(jω)/ref − 1|`` over the grid, in units of the unavoidable loss."""
+    a, b, c = abc
+    n = a.shape[0]
+    shifted = 1j * omega[:, None, None] * np.eye(n) - a
+    states = np.linalg.solve(shifted, np.broadcast_to(b, (omega.size, n, 1)))
+    response = gain * ((c @ states)[:, 0, 0] + 1.0)
+    unavoidable = np.maximum(1.0, gain / np.abs(reference))
+    return float(np.max(np.abs(response / reference - 1.0) / unavoidable))
+
+
+def _realize(gain, zeros: _Sections, poles: _Sections, w_c, omega):
+    """State space ``gain · n(s)/d(s)`` (rad/s), the most accurate found on the grid ``omega``.
+
+    Candidates with exact poles: the cascades of the best-scored groupings of roots into
+    sections and of the nearest-frequency grouping, and the parallel form.  Merged
+    candidates: those cascades with neighbouring sections, or all of them, merged into one
+    observer-form block; one is used only if it keeps the poles and beats the exact-pole
+    forms by :data:`_MERGED_PREFERENCE`.
+    """
+    pole_roots = poles.roots()
+    if pole_roots.size == 0:
+        return ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[gain]], dt=0)
+    s = 1j * omega / w_c
+    reference = gain * np.prod((s[:, None] - zeros.roots()) / (s[:, None] - pole_roots), axis=1)
+    scored = sorted(
+        (_ordered_with_score(sections, s) for sections in _pairings(zeros, poles, _MAX_PAIRINGS)),
+        key=lambda t: t[1],
+    )
+    nearest = _nearest_grouping(zeros, poles)
+    groupings = [sections for sections, _ in scored[:_PAIRINGS_MEASURED]]
+    groupings += [nearest, _ordered_with_score(nearest, s)[0]]
+    exact = [_cascade([[section] for section in sections], w_c) for sections in groupings]
+    parallel = _parallel_form(zeros, poles, w_c)
+    exact += [] if parallel is None else [parallel]
+    merged = []
+    if pole_roots.size <= _MERGED_MAX_ORDER:
+        merged = [
+            _cascade(pieces, w_c) for sections in groupings for pieces in _merged_pieces(sections)
+        ]
+
+    def ranked(candidates):
+        return sorted(
+            ((_relative_error(abc, gain, omega, reference), i) for i, abc in enumerate(candidates))
+        )
+
+    exact_error, best = ranked(exact)[0]
+    realization = exact[best]
+    for error, i in ranked(merged):
+        if error * _MERGED_PREFERENCE >= exact_error:
+            break
+        if _poles_kept(merged[i][0], pole_roots * w_c):
+            realization = merged[i]
+            break
+    a, b, c = realization
+    return ct.ss(a, b, gain * c, [[gain]], dt=0)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -595,11 +873,11 @@ class _Problem:
         return notes
 
     def finish(self, x, order, notes=()):
+        """The fit of parameters ``x``, not yet realized (see :meth:`realized`)."""
         notes = list(notes)
         if order == 0:
             log_gain = float(x[0])
             zeros = poles = _Sections(np.zeros(0), np.zeros(0), np.zeros(0))
-            log_fit = np.full_like(self.w2, log_gain)
         else:
             _, zeros, poles = _unpack(x, order)
             zeros, z_changed = _clamp_real_pairs(zeros, self.lo, self.hi)
@@ -612,27 +890,42 @@ class _Problem:
                 x = self.with_best_gain(_pack(0.0, zeros, poles), order)
             notes += self.bound_notes(zeros, poles)
             log_gain = float(x[0])
-            log_fit = _log_model(x, order, self.w2, jacobian=False)[0]
-        err_db = _DB_PER_NEPER * (log_fit - self.log_mag)
         gain = float(np.exp(log_gain))
-        system = _realize(gain, zeros, poles, self.w_c)
-        inverse = _realize(1.0 / gain, poles, zeros, self.w_c)
-        return MagnitudeFit(
-            system=system,
-            inverse_system=inverse,
+        fitted = _magnitude(gain, zeros, poles, self.omega / self.w_c)
+        err_db = _DB_PER_NEPER * np.log(fitted / self.mag)
+        fit = MagnitudeFit(
+            system=None,
+            inverse_system=None,
             order=order,
             gain=gain,
             zeros_rad_s=zeros.roots() * self.w_c,
             poles_rad_s=poles.roots() * self.w_c,
             omega_rad_s=self.omega.copy(),
             magnitude=self.mag.copy(),
-            fitted_magnitude=np.exp(log_fit),
+            fitted_magnitude=fitted,
             max_error_db=float(np.max(np.abs(err_db))),
             rms_error_db=float(np.sqrt(np.mean(err_db**2))),
             weighted_max_error_db=float(np.max(self.w * np.abs(err_db))),
             min_damping=float(self.min_damping),
             notes=tuple(notes),
         )
+        return _Finished(fit, zeros, poles)
+
+    def realized(self, finished: _Finished) -> MagnitudeFit:
+        """The fit with its state-space system and inverse."""
+        gain = finished.fit.gain
+        system = _realize(gain, finished.zeros, finished.poles, self.w_c, self.omega)
+        inverse = _realize(1.0 / gain, finished.poles, finished.zeros, self.w_c, self.omega)
+        return replace(finished.fit, system=system, inverse_system=inverse)
+
+
+@dataclass(frozen=True)
+class _Finished:
+    """A fit whose realization is still to be built (only the selected one is)."""
+
+    fit: MagnitudeFit
+    zeros: _Sections
+    poles: _Sections
 
 
 def _check_damping(min_damping):
@@ -682,10 +975,10 @@ def fitmagfrd(omega_rad_s, magnitude, order, *, weight=None, min_damping=None) -
     problem = _Problem(omega, mag, w, _check_damping(min_damping))
     if order == 0 or problem.is_flat():
         notes = () if order == 0 else ("The data are flat, so a constant was fitted.",)
-        return problem.finish(np.array([problem.centre()]), 0, notes)
+        return problem.realized(problem.finish(np.array([problem.centre()]), 0, notes))
     for fitted_order, x in problem.fits(order, quick_below=order):
         if fitted_order == order:
-            return problem.finish(x, order)
+            return problem.realized(problem.finish(x, order))
     raise SolverError(f"The order-{order} magnitude fit produced no result.")  # unreachable
 
 
@@ -730,12 +1023,14 @@ def fit_dscale(
     problem = _Problem(omega, mag, w, _check_damping(min_damping))
     tolerance_db = _DB_PER_NEPER * np.log1p(rel_tol)
     candidates = [problem.finish(np.array([problem.centre()]), 0)]
-    if candidates[0].weighted_max_error_db <= tolerance_db:
-        return candidates[0]
+    if candidates[0].fit.weighted_max_error_db <= tolerance_db:
+        return problem.realized(candidates[0])
     for order, x in problem.fits(max_order):
-        fit = problem.finish(x, order)
-        if fit.weighted_max_error_db <= tolerance_db:
-            return fit
-        candidates.append(fit)
-    smallest = min(c.weighted_max_error_db for c in candidates)
-    return next(c for c in candidates if c.weighted_max_error_db <= 1.01 * smallest)
+        finished = problem.finish(x, order)
+        if finished.fit.weighted_max_error_db <= tolerance_db:
+            return problem.realized(finished)
+        candidates.append(finished)
+    smallest = min(c.fit.weighted_max_error_db for c in candidates)
+    return problem.realized(
+        next(c for c in candidates if c.fit.weighted_max_error_db <= 1.01 * smallest)
+    )

@@ -445,3 +445,19 @@ def test_bad_input_raises(omega, magnitude, order, kwargs):
 def test_fit_dscale_bad_options_raise(kwargs):
     with pytest.raises(InvalidInputError):
         fit_dscale(GOOD_OMEGA, GOOD_MAG, **kwargs)
+
+
+def test_a_realization_that_cannot_reach_the_fit_says_so():
+    # 13 decades between |D(jω)| and D(∞) (zero pair at 2.9e-3, pole pair at 9,780 rad/s, D(∞)
+    # 4.3e8): C (jωI − A)⁻¹B + D(∞) cancels, so no double-precision realization reproduces the
+    # low-frequency magnitude better than ε·1e13 ~ 1e-3 (see _assert_realization_accurate).
+    omega = np.logspace(np.log10(2.2e-5), np.log10(2.2e3), 100)
+    zeros, poles = [*_pair(2.9e-3, 0.5)], [*_pair(9780.0, 0.5)]
+    wide = fitmagfrd(omega, np.abs(_response(zeros, poles, 4.3e8, omega)), 2)
+    error = np.max(np.abs(np.abs(_evaluate(wide.system, omega)) / wide.fitted_magnitude - 1))
+    assert error > 1e-6
+    assert any("realization reproduces" in note for note in wide.notes)
+    _assert_stable_minimum_phase(wide)
+    lead = np.abs(_response(_pair(1.0, 0.5), _pair(3.0, 0.5), 1.0, omega))  # 19 dB in all
+    narrow = fitmagfrd(omega, lead, 2)
+    assert not any("realization reproduces" in note for note in narrow.notes)

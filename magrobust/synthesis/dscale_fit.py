@@ -50,7 +50,7 @@ import numpy as np
 import slycot
 
 from magrobust.errors import InvalidInputError, SolverError
-from magrobust.synthesis.dscale_realization import realize
+from magrobust.synthesis.dscale_realization import realization_error, realize
 from magrobust.synthesis.dscale_start import (
     ROOT_RANGE_FACTOR,
     minimum_phase_rad,
@@ -79,6 +79,7 @@ _GROWTH_STARTS = 3  # pole–zero pairs tried when going up one order
 _QUICK_ITERATIONS = 15  # refinement of the intermediate orders on the way to a fixed order
 _KINKS_PER_DECADE = 5  # resolution of the scan for those pairs
 _DB_PER_NEPER = 20.0 / np.log(10.0)
+_REALIZATION_NOTE_RTOL = 1e-6  # a realization less accurate than this is noted
 
 
 @dataclass(frozen=True, eq=False)
@@ -586,7 +587,20 @@ class _Problem:
         gain = finished.fit.gain
         system = realize(gain, finished.zeros, finished.poles, self.w_c, self.omega)
         inverse = realize(1.0 / gain, finished.poles, finished.zeros, self.w_c, self.omega)
-        return replace(finished.fit, system=system, inverse_system=inverse)
+        fitted = finished.fit.fitted_magnitude
+        error = max(
+            realization_error(system, self.omega, fitted),
+            realization_error(inverse, self.omega, 1.0 / fitted),
+        )
+        notes = finished.fit.notes
+        if error > _REALIZATION_NOTE_RTOL:
+            spread = float(np.max(np.maximum(gain / fitted, fitted / gain)))
+            notes += (
+                f"The state-space realization reproduces the fitted magnitude only to "
+                f"{error:.1g} relative on the grid: |D(jω)| and D(∞) differ by up to "
+                f"{spread:.1g}×, and C(jωI − A)⁻¹B + D(∞) cancels in double precision.",
+            )
+        return replace(finished.fit, system=system, inverse_system=inverse, notes=notes)
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ from scipy.optimize import linear_sum_assignment
 if TYPE_CHECKING:  # the fit's pole and zero sets; imported for annotations only
     from magrobust.synthesis.dscale_fit import _Sections as Sections
 
-__all__ = ["realize"]
+__all__ = ["realization_error", "realize"]
 
 _MAX_PAIRINGS = 256  # groupings of roots into cascade sections that are scored
 _PAIRINGS_MEASURED = 6  # the best-scored ones are realized and measured
@@ -340,3 +340,16 @@ def realize(gain, zeros: Sections, poles: Sections, w_c, omega):
             break
     a, b, c = realization
     return ct.ss(a, b, gain * c, [[gain]], dt=0)
+
+
+def realization_error(system, omega_rad_s, magnitude) -> float:
+    """Worst ``| |D(jω)| / magnitude − 1 |`` of a SISO state space over the grid (rad/s)."""
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    n = a.shape[0]
+    if n == 0:
+        response = np.full(len(omega_rad_s), d[0, 0], dtype=complex)
+    else:
+        shifted = 1j * np.asarray(omega_rad_s)[:, None, None] * np.eye(n) - a
+        states = np.linalg.solve(shifted, np.broadcast_to(b, (len(omega_rad_s), n, 1)))
+        response = (c @ states)[:, 0, 0] + d[0, 0]
+    return float(np.max(np.abs(np.abs(response) / magnitude - 1.0)))

@@ -284,13 +284,19 @@ def _poles_kept(a, poles_rad_s):
     return bool(np.all(cost[rows, cols] <= _EIGENVALUE_RTOL))
 
 
+def _grid_response(a, b, c, d, omega):
+    """``C (jωI − A)⁻¹B + d`` of a SISO state space on the grid, by one batched solve."""
+    n = a.shape[0]
+    if n == 0:
+        return np.full(len(omega), d, dtype=complex)
+    shifted = 1j * np.asarray(omega)[:, None, None] * np.eye(n) - a
+    states = np.linalg.solve(shifted, np.broadcast_to(b, (len(omega), n, 1)))
+    return (c @ states)[:, 0, 0] + d
+
+
 def _relative_error(abc, gain, omega, reference):
     """Worst ``|H(jω)/ref − 1|`` over the grid, in units of the unavoidable loss."""
-    a, b, c = abc
-    n = a.shape[0]
-    shifted = 1j * omega[:, None, None] * np.eye(n) - a
-    states = np.linalg.solve(shifted, np.broadcast_to(b, (omega.size, n, 1)))
-    response = gain * ((c @ states)[:, 0, 0] + 1.0)
+    response = gain * _grid_response(*abc, 1.0, omega)
     unavoidable = np.maximum(1.0, gain / np.abs(reference))
     return float(np.max(np.abs(response / reference - 1.0) / unavoidable))
 
@@ -345,11 +351,5 @@ def realize(gain, zeros: Sections, poles: Sections, w_c, omega):
 def realization_error(system, omega_rad_s, magnitude) -> float:
     """Worst ``| |D(jω)| / magnitude − 1 |`` of a SISO state space over the grid (rad/s)."""
     a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
-    n = a.shape[0]
-    if n == 0:
-        response = np.full(len(omega_rad_s), d[0, 0], dtype=complex)
-    else:
-        shifted = 1j * np.asarray(omega_rad_s)[:, None, None] * np.eye(n) - a
-        states = np.linalg.solve(shifted, np.broadcast_to(b, (len(omega_rad_s), n, 1)))
-        response = (c @ states)[:, 0, 0] + d[0, 0]
+    response = _grid_response(a, b, c, d[0, 0], omega_rad_s)
     return float(np.max(np.abs(np.abs(response) / magnitude - 1.0)))

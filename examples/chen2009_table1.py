@@ -10,6 +10,15 @@ its own random initial tumble and sensor noise).
 ``--tumbles N`` repeats the comparison from ``N`` seeded random initial tumbles (attitude
 uniform over SO(3), the default's 5.4 °/s rate in a random direction), so that the verdict
 does not rest on one arbitrary initial state, and counts how often each ordering holds.
+``--sigmas a,b,...`` runs that comparison at several design bandwidth scales σ (the one
+choice that sets the gains of all three laws) and, with ``--plot``, draws it against σ.
+
+Beside our recovery criterion, every run also reports the one Table I itself implies: each
+controller's printed terminal attitude error has its largest component at 19.93°, 19.99° or
+19.98°, three values that a run stopped at an arbitrary time would almost never give, so the
+paper evidently stopped the clock when the last Euler angle entered ±20° (rates then
+0.005–0.020 °/s) and printed the state at that moment.  :func:`paper_box_entry` gives that
+time, J up to it and the errors at it (first entry after acquisition starts).
 
 Choices (the paper prints none of these), identical for the three controllers:
 
@@ -44,7 +53,7 @@ Choices (the paper prints none of these), identical for the three controllers:
   0.4–0.8 with 30 min knots; seed 2009).
 
 Usage: ``python examples/chen2009_table1.py [--duration 35000] [--seed 2009]
-[--processes 2] [--sweep] [--tumbles N] [--plot DIR] [--out FILE]``.
+[--processes 2] [--sweep] [--tumbles N] [--sigmas 0.064] [--plot DIR] [--out FILE]``.
 """
 
 from __future__ import annotations
@@ -54,6 +63,7 @@ import json
 import math
 import sys
 import time
+from pathlib import Path
 
 import control
 import numpy as np
@@ -152,6 +162,35 @@ def table_cases(scenario, spacecraft=None, *, sigma=SIGMA, bias_N_m_s=WHEEL_BIAS
     ]
 
 
+#: Half-width (deg) of the box that Table I's terminal errors imply as the paper's recovery
+#: criterion: each of the three printed attitude errors has one component at 19.93–19.99°,
+#: i.e. the paper stopped the clock when the last Euler angle entered ±20° (module docstring).
+PAPER_BOX_DEG = 20.0
+
+
+def paper_box_entry(result, box_deg: float = PAPER_BOX_DEG) -> dict:
+    """First time after acquisition began that roll, pitch and yaw all lie within ±``box_deg``.
+
+    The criterion Table I's terminal errors imply (:data:`PAPER_BOX_DEG`), evaluated on the
+    stored histories (every ``decimation`` ticks); the energy J is taken up to that time and
+    the attitude and rate errors at it (the paper's "terminal" errors).  All None when the box
+    is never entered.
+    """
+    h = result.histories
+    start = next((t for t, phase in result.events if phase == "acquisition"), None)
+    inside = np.all(np.abs(h["euler_BO_deg"]) <= box_deg, axis=1)
+    hits = np.flatnonzero(inside & (h["t_s"] >= (math.inf if start is None else start)))
+    if hits.size == 0:
+        return dict.fromkeys(("time_s", "energy", "attitude_error_deg", "rate_error_deg_s"))
+    k = hits[0]
+    return {
+        "time_s": float(h["t_s"][k]),
+        "energy": float(h["energy"][k]),
+        "attitude_error_deg": [float(v) for v in h["euler_BO_deg"][k]],
+        "rate_error_deg_s": [float(v) for v in np.degrees(h["omega_BO_B_rad_s"][k])],
+    }
+
+
 def _row(case, result) -> dict:
     return {
         "controller": case.label,
@@ -161,6 +200,7 @@ def _row(case, result) -> dict:
         "terminal_attitude_error_deg": [float(v) for v in result.terminal_attitude_error_deg],
         "terminal_rate_error_deg_s": [float(v) for v in result.terminal_rate_error_deg_s],
         "acquisition_start_s": next((t for t, p in result.events if p == "acquisition"), None),
+        "paper_box_entry": paper_box_entry(result),
         "wall_time_s": result.wall_time_s,
     }
 
@@ -235,19 +275,29 @@ def random_tumbles(count: int, seed: int = 1) -> list:
 
 
 def tumble_comparison(
-    count: int, duration_s: float = 35_000.0, seed: int = 2009, processes: int = 2
+    count: int,
+    duration_s: float = 35_000.0,
+    seed: int = 2009,
+    processes: int = 2,
+    sigmas=(SIGMA,),
 ) -> list:
-    """Table I from each of :func:`random_tumbles` ``(count)``: rows with a ``tumble`` index."""
-    cases, tumble_index = [], []
+    """Table I from each of :func:`random_tumbles` ``(count)``, at each design bandwidth σ.
+
+    Rows carry ``tumble`` (index) and ``sigma``; every σ in ``sigmas`` scales the three laws
+    alike (:func:`scaled_mu_design`), so that a survey shows how the comparison depends on
+    the one choice that sets all their gains.
+    """
+    cases, keys = [], []
     for index, initial in enumerate(random_tumbles(count)):
         scenario = chen2009_storm_scenario(duration_s=duration_s, seed=seed, initial=initial)
-        for case in table_cases(scenario):
-            cases.append(case)
-            tumble_index.append(index)
+        for sigma in sigmas:
+            for case in table_cases(scenario, sigma=sigma):
+                cases.append(case)
+                keys.append((index, sigma))
     campaign = run_campaign(cases, processes=processes, progress=True)
     rows = []
-    for index, case, result in zip(tumble_index, campaign.cases, campaign.results, strict=True):
-        row = {"tumble": index, **_row(case, result)}
+    for (index, sigma), case, result in zip(keys, campaign.cases, campaign.results, strict=True):
+        row = {"tumble": index, "sigma": sigma, **_row(case, result)}
         start, t_s = row["acquisition_start_s"], result.histories["t_s"]
         row["pitch_axis_error_at_acquisition_deg"] = (
             None
@@ -284,6 +334,13 @@ def print_table(rows, wall_time_s=None) -> None:
             f"rates (°/s) {[round(v, 3) for v in row['terminal_rate_error_deg_s']]}; "
             f"acquisition from {_fmt(row['acquisition_start_s'], '.0f')} s"
         )
+        box = row["paper_box_entry"]
+        attitude = box["attitude_error_deg"]
+        print(
+            f"{'':14s} paper's implied criterion (all angles within ±{PAPER_BOX_DEG:g}°): "
+            f"{_fmt(box['time_s'], '.4g')} s, J {_fmt(box['energy'], '.4g')}, attitude error "
+            f"{'—' if attitude is None else [round(v, 2) for v in attitude]} °"
+        )
     if wall_time_s is not None:
         print(f"campaign wall time {wall_time_s:.1f} s")
 
@@ -312,34 +369,37 @@ def print_sweep(rows) -> None:
 
 
 def print_tumbles(rows) -> None:
-    """Per tumble: pitch-axis error at acquisition, the three results, orderings; then counts."""
-    print(f"{'tumble':>6s} {'pitch err at acq.':>17s}  "
-          + "  ".join(f"{label + ' s / J':>22s}" for label in PAPER_TABLE_I)
-          + "  time order  energy order")  # fmt: skip
-    counts = {"recovery_time_s": 0, "energy": 0}
-    tumbles = sorted({row["tumble"] for row in rows})
-    for index in tumbles:
-        group = [row for row in rows if row["tumble"] == index]
-        by_label = {row["controller"]: row for row in group}
-        cells = "  ".join(
-            f"{_fmt(by_label[label]['recovery_time_s'], '.0f'):>9s} / "
-            f"{by_label[label]['energy']:.3g}".rjust(22)
-            for label in PAPER_TABLE_I
-        )
-        orders = {key: paper_ordering(group, key) for key in counts}
-        for key, holds in orders.items():
-            counts[key] += holds
+    """Per σ and tumble: pitch-axis error at acquisition, the three results, orderings; counts."""
+    for sigma in sorted({row["sigma"] for row in rows}):
+        print(f"design bandwidth σ = {sigma:g}")
+        print(f"{'tumble':>6s} {'pitch err at acq.':>17s}  "
+              + "  ".join(f"{label + ' s / J':>22s}" for label in PAPER_TABLE_I)
+              + "  time order  energy order")  # fmt: skip
+        counts = {"recovery_time_s": 0, "energy": 0}
+        at_sigma = [row for row in rows if row["sigma"] == sigma]
+        tumbles = sorted({row["tumble"] for row in at_sigma})
+        for index in tumbles:
+            group = [row for row in at_sigma if row["tumble"] == index]
+            by_label = {row["controller"]: row for row in group}
+            cells = "  ".join(
+                f"{_fmt(by_label[label]['recovery_time_s'], '.0f'):>9s} / "
+                f"{by_label[label]['energy']:.3g}".rjust(22)
+                for label in PAPER_TABLE_I
+            )
+            orders = {key: paper_ordering(group, key) for key in counts}
+            for key, holds in orders.items():
+                counts[key] += holds
+            print(
+                f"{index:6d} {_fmt(group[0]['pitch_axis_error_at_acquisition_deg'], '.0f'):>16s}°"
+                f"  {cells}  "
+                f"{'yes' if orders['recovery_time_s'] else 'no':>10s}  "
+                f"{'yes' if orders['energy'] else 'no':>12s}"
+            )
         print(
-            f"{index:6d} {_fmt(group[0]['pitch_axis_error_at_acquisition_deg'], '.0f'):>16s}°  "
-            f"{cells}  "
-            f"{'yes' if orders['recovery_time_s'] else 'no':>10s}  "
-            f"{'yes' if orders['energy'] else 'no':>12s}"
+            f"σ = {sigma:g}: the paper's ordering (μ < quasi-PD < classical PD) holds in recovery "
+            f"time for {counts['recovery_time_s']}/{len(tumbles)} tumbles, in energy for "
+            f"{counts['energy']}/{len(tumbles)}"
         )
-    print(
-        f"paper's ordering (μ < quasi-PD < classical PD) holds in recovery time for "
-        f"{counts['recovery_time_s']}/{len(tumbles)} tumbles, in energy for "
-        f"{counts['energy']}/{len(tumbles)}"
-    )
 
 
 _COLOURS = {"classical PD": "tab:gray", "quasi-PD": "tab:blue", "mu-synthesis": "tab:red"}
@@ -379,27 +439,43 @@ def _plot_rows(axes, rows, x_key, x_offsets):
 
 
 def save_plots(output: dict, directory: str) -> list:
-    """PNG figures of the sweep and the tumble comparison in ``output``; returns the paths."""
+    """PNG figures of the sweep, the tumbles and the bandwidth survey; returns the paths.
+
+    The tumble figure shows the design bandwidth :data:`SIGMA` (all rows when they carry no
+    ``sigma``); the bandwidth figure is drawn when the tumbles cover more than one σ.
+    """
     from matplotlib.figure import Figure
 
     from magrobust.report.figures import save_png
 
-    paths = []
+    tumbles = output.get("tumbles", ())
+    sigmas = sorted({row.get("sigma", SIGMA) for row in tumbles})
+    step = min(np.diff(sigmas), default=0.0)
     figures = {
-        "sweep": ("storm_factor", (-0.015, 0.0, 0.015), "constant storm factor (field fraction)",
+        "sweep": (output.get("sweep", ()), "storm_factor", (-0.015, 0.0, 0.015),
+                  "constant storm factor (field fraction)",
                   "median and range over ±20 % inertia and the seeds"),
-        "tumbles": ("pitch_axis_error_at_acquisition_deg", (-1.5, 0.0, 1.5),
+        "tumbles": ([r for r in tumbles if r.get("sigma", SIGMA) == SIGMA],
+                    "pitch_axis_error_at_acquisition_deg", (-1.5, 0.0, 1.5),
                     "pitch-axis error when acquisition starts (°)", "random initial tumbles"),
+        "bandwidth": (tumbles if len(sigmas) > 1 else (), "sigma",
+                      (-0.1 * step, 0.0, 0.1 * step), "design bandwidth scale σ",
+                      "median and range over the random tumbles"),
     }  # fmt: skip
-    for name, (x_key, offsets, x_label, what) in figures.items():
-        rows = [r for r in output.get(name, ()) if r.get(x_key) is not None]
+    paths = []
+    Path(directory).mkdir(parents=True, exist_ok=True)
+    for name, (rows, x_key, offsets, x_label, what) in figures.items():
+        rows = [r for r in rows if r.get(x_key) is not None]
         if not rows:
             continue
         fig = Figure(figsize=(7.0, 5.0))
         axes = fig.subplots(2, 1, sharex=True)
         _plot_rows(axes, rows, x_key, offsets)
         axes[1].set_xlabel(x_label)
-        fig.suptitle(f"Chen, Jing & Li (2009) Table I controllers: {what}")
+        if name == "bandwidth":
+            for panel in axes:
+                panel.axvline(SIGMA, color="k", ls=":", lw=0.8)
+        fig.suptitle(f"Chen, Jing & Li (2009), Table I laws: {what}", fontsize=10)
         fig.tight_layout()
         paths.append(save_png(fig, f"{directory}/chen2009_table1_{name}.png"))
     return paths
@@ -414,6 +490,11 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--tumbles", type=int, default=0, help="also compare from N random initial tumbles"
     )
+    parser.add_argument(
+        "--sigmas",
+        default=str(SIGMA),
+        help="comma-separated design bandwidth scales σ for the tumble comparison",
+    )
     parser.add_argument("--plot", default=None, help="write PNG figures to this folder")
     parser.add_argument("--out", default=None, help="write the rows as JSON to this file")
     args = parser.parse_args(argv)
@@ -425,8 +506,9 @@ def main(argv=None) -> int:
         output["sweep"] = sweep(duration_s=args.duration, processes=args.processes)
         print_sweep(output["sweep"])
     if args.tumbles:
+        sigmas = tuple(float(value) for value in args.sigmas.split(","))
         output["tumbles"] = tumble_comparison(
-            args.tumbles, args.duration, args.seed, args.processes
+            args.tumbles, args.duration, args.seed, args.processes, sigmas
         )
         print_tumbles(output["tumbles"])
     if args.plot:

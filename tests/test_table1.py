@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib.util
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -77,6 +78,40 @@ def test_energy_ordering_of_table_i_in_the_short_scenario(short_table):
     assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
 
 
+@pytest.fixture(scope="module")
+def low_bandwidth_table():
+    # The full 35,000 s sequence (spin-up, B-dot, acquisition) from the first seeded random
+    # tumble, with the three laws at the design bandwidth σ = 0.03 instead of the default.
+    initial = table1.random_tumbles(1)[0]
+    scenario = chen2009_storm_scenario(duration_s=35_000.0, seed=2009, initial=initial)
+    campaign = run_campaign(table1.table_cases(scenario, sigma=0.03), processes=2)
+    return {case.label: r for case, r in zip(campaign.cases, campaign.results, strict=True)}
+
+
+def test_recovery_time_ordering_of_table_i_at_a_lower_design_bandwidth(low_bandwidth_table):
+    # Paper (Table I): μ 1.366e4 s < quasi-PD 1.940e4 s < classical PD 2.867e4 s.  The σ
+    # survey (`--tumbles 8 --sigmas 0.02,0.03,0.045,0.064,0.09`) finds this ordering from all
+    # eight tumbles at σ ≤ 0.03 but from two of eight at the default σ = 0.064; measured
+    # here: μ 17,172 s, quasi-PD 18,034 s, classical PD 23,428 s.
+    times = {k: r.recovery_time_s for k, r in low_bandwidth_table.items()}
+    assert all(t is not None for t in times.values()), times
+    assert times["mu-synthesis"] < times["quasi-PD"] < times["classical PD"], times
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "Chen 2009 Table I energy ordering (mu 5.743e5 < quasi-PD 7.915e5 < classical PD "
+        "1.140e6) not reproduced at sigma = 0.03 either, although the time ordering is: "
+        "measured classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5 (reversed at every sigma "
+        "of the survey)."
+    ),
+)
+def test_energy_ordering_of_table_i_at_a_lower_design_bandwidth(low_bandwidth_table):
+    energies = {k: r.energy for k, r in low_bandwidth_table.items()}
+    assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
+
+
 def test_random_tumbles_are_seeded_uniform_and_keep_the_default_rate():
     default_rate = np.linalg.norm(chen2009_storm_scenario().initial.omega_BO_B_rad_s)
     tumbles = table1.random_tumbles(2000, seed=7)
@@ -102,9 +137,9 @@ def test_paper_ordering_counts_an_unrecovered_run_as_slowest():
     assert not table1.paper_ordering(rows(2.0, 1.0, 3.0), "recovery_time_s")
 
 
-def test_save_plots_draws_the_sweep_and_tumbles_with_unrecovered_runs(tmp_path):
-    def row(label, x_key, x, time_s, energy):
-        return {"controller": label, x_key: x, "recovery_time_s": time_s, "energy": energy}
+def test_save_plots_draws_the_sweep_tumbles_and_bandwidth_with_unrecovered_runs(tmp_path):
+    def row(label, x_key, x, time_s, energy, **extra):
+        return {"controller": label, x_key: x, "recovery_time_s": time_s, "energy": energy, **extra}
 
     output = {
         "sweep": [
@@ -113,15 +148,62 @@ def test_save_plots_draws_the_sweep_and_tumbles_with_unrecovered_runs(tmp_path):
             for f, t in ((0.4, 2e4), (0.4, None), (1.0, 1e4))
         ],
         "tumbles": [
-            row(label, "pitch_axis_error_at_acquisition_deg", 50.0 + k, 1e4 + k, 2e5)
+            row(label, "pitch_axis_error_at_acquisition_deg", 50.0 + k, t, 2e5, sigma=sigma)
             for label in table1.PAPER_TABLE_I
             for k in range(2)
+            for sigma, t in ((table1.SIGMA, 1e4 + k), (0.03, None if k else 2e4))
         ],
     }
-    paths = table1.save_plots(output, str(tmp_path))
+    folder = tmp_path / "new" / "figures"  # created by save_plots
+    paths = table1.save_plots(output, str(folder))
     assert [p.name for p in paths] == [
         "chen2009_table1_sweep.png",
         "chen2009_table1_tumbles.png",
+        "chen2009_table1_bandwidth.png",
     ]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
+    # One σ: no bandwidth figure; rows without a σ are the default design's.
+    one_sigma = {
+        "tumbles": [{k: v for k, v in r.items() if k != "sigma"} for r in output["tumbles"]]
+    }
+    assert [p.name for p in table1.save_plots(one_sigma, str(tmp_path))] == [
+        "chen2009_table1_tumbles.png"
+    ]
     assert table1.save_plots({}, str(tmp_path)) == []
+
+
+def _fake_result(t_s, euler_deg, acquisition_s):
+    t_s = np.asarray(t_s, dtype=float)
+    histories = {
+        "t_s": t_s,
+        "euler_BO_deg": np.asarray(euler_deg, dtype=float),
+        "omega_BO_B_rad_s": np.tile(np.radians([0.01, -0.02, 0.005]), (t_s.size, 1)),
+        "energy": 10.0 * t_s,
+    }
+    events = () if acquisition_s is None else ((0.0, "spin_up"), (acquisition_s, "acquisition"))
+    return SimpleNamespace(histories=histories, events=events)
+
+
+def test_paper_box_entry_is_the_first_sample_after_acquisition_with_every_angle_inside():
+    euler = [
+        [5.0, 5.0, 5.0],  # inside, but B-dot still running: a tumble passing through
+        [30.0, 0.0, 0.0],
+        [19.9, -20.0, 3.0],  # first inside after acquisition (±20° inclusive)
+        [1.0, 1.0, 1.0],
+    ]
+    entry = table1.paper_box_entry(_fake_result([0.0, 10.0, 20.0, 30.0], euler, 10.0))
+    assert entry["time_s"] == 20.0
+    assert entry["energy"] == 200.0
+    assert entry["attitude_error_deg"] == [19.9, -20.0, 3.0]
+    np.testing.assert_allclose(entry["rate_error_deg_s"], [0.01, -0.02, 0.005], rtol=1e-12)
+    never = table1.paper_box_entry(_fake_result([0.0, 10.0, 20.0, 30.0], euler, None))
+    assert never == dict.fromkeys(("time_s", "energy", "attitude_error_deg", "rate_error_deg_s"))
+    assert table1.paper_box_entry(_fake_result([0.0, 10.0], euler[:2], 5.0))["time_s"] is None
+
+
+def test_table_i_terminal_errors_sit_on_the_20_degree_box():
+    # The evidence for PAPER_BOX_DEG (Chen, Jing & Li 2009, Table I): every controller's
+    # printed terminal attitude error has its largest component within 0.1° of 20°.
+    for values in table1.PAPER_TABLE_I.values():
+        largest = max(abs(v) for v in values["terminal_attitude_error_deg"])
+        assert table1.PAPER_BOX_DEG - 0.1 <= largest <= table1.PAPER_BOX_DEG

@@ -5,7 +5,10 @@ The paper's Table I (magnetic storm) orders recovery time and energy (eq. 35) as
 ``examples/chen2009_table1.py`` (``benchmarks/bench_table1.py`` times it); here a shortened
 storm scenario starts where the detumbling leaves off (wheel at its bias, pitch axis 32° from
 the negative orbit normal, no inertial transverse rate) and runs the same three controllers,
-built by the example's own :func:`table_cases` with its choices, for 12,000 s.
+built by the example's own :func:`table_cases` with its choices, for 12,000 s.  A second
+comparison runs the whole 35,000 s sequence from the first seeded random tumble at the
+design bandwidth σ = 0.03, where the survey of ``--sigmas`` finds the paper's time ordering
+from every tumble.
 """
 
 from __future__ import annotations
@@ -40,10 +43,32 @@ def _short_scenario():
     return chen2009_storm_scenario(duration_s=12_000.0, seed=2009, initial=initial)
 
 
+def _low_bandwidth_scenario():
+    # The full 35,000 s sequence (spin-up, B-dot, acquisition) from the first seeded random
+    # tumble; the three laws run at the design bandwidth σ = 0.03 instead of the default.
+    initial = table1.random_tumbles(1)[0]
+    return chen2009_storm_scenario(duration_s=35_000.0, seed=2009, initial=initial)
+
+
+#: The two comparisons checked against Table I: scenario builder and design bandwidth σ.
+_TABLES = {
+    "short scenario": (_short_scenario, table1.SIGMA),
+    "full sequence, sigma 0.03": (_low_bandwidth_scenario, 0.03),
+}
+
+
 @pytest.fixture(scope="module")
-def short_table():
-    campaign = run_campaign(table1.table_cases(_short_scenario()), processes=2)
-    return {case.label: r for case, r in zip(campaign.cases, campaign.results, strict=True)}
+def tables():
+    results = {}
+    for name, (scenario, sigma) in _TABLES.items():
+        campaign = run_campaign(table1.table_cases(scenario(), sigma=sigma), processes=2)
+        results[name] = {c.label: r for c, r in zip(campaign.cases, campaign.results, strict=True)}
+    return results
+
+
+@pytest.fixture(scope="module")
+def short_table(tables):
+    return tables["short scenario"]
 
 
 def test_the_three_runs_share_scenario_and_seed(short_table):
@@ -56,59 +81,44 @@ def test_the_three_runs_share_scenario_and_seed(short_table):
     np.testing.assert_array_equal(first[0], first[2])
 
 
-def test_recovery_time_ordering_of_table_i_in_the_short_scenario(short_table):
-    # Paper (Table I): μ 1.366e4 s < quasi-PD 1.940e4 s < classical PD 2.867e4 s.  Measured
-    # here (magrobust, seed 2009): μ 3,423 s, quasi-PD 3,519 s, classical PD 4,001 s.
-    times = {k: r.recovery_time_s for k, r in short_table.items()}
+# Paper (Table I): μ 1.366e4 s < quasi-PD 1.940e4 s < classical PD 2.867e4 s.  Measured here
+# (magrobust, seed 2009): short scenario μ 3,423 s, quasi-PD 3,519 s, classical PD 4,001 s;
+# full sequence at σ = 0.03 μ 17,172 s, quasi-PD 18,034 s, classical PD 23,428 s.  (The σ
+# survey, `--tumbles 8 --sigmas 0.02,0.03,0.045,0.064,0.09`, finds this ordering from all
+# eight tumbles at σ ≤ 0.03 but from two of eight at the default σ = 0.064.)
+@pytest.mark.parametrize("name", list(_TABLES))
+def test_recovery_time_ordering_of_table_i(tables, name):
+    times = {k: r.recovery_time_s for k, r in tables[name].items()}
     assert all(t is not None for t in times.values()), times
     assert times["mu-synthesis"] < times["quasi-PD"] < times["classical PD"], times
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "Chen 2009 Table I energy ordering (mu 5.743e5 < quasi-PD 7.915e5 < classical PD "
-        "1.140e6) not reproduced: measured here classical PD 7.26e4 < quasi-PD 9.19e4 < "
-        "mu 9.24e4 (eq. 35 up to recovery); the linearizing laws spend dipole on cancelling "
-        "the gyroscopic terms that the PD leaves to the wheel."
-    ),
+_ENERGY_NOT_REPRODUCED = (
+    "Chen 2009 Table I energy ordering (mu 5.743e5 < quasi-PD 7.915e5 < classical PD 1.140e6) "
+    "not reproduced: measured here (eq. 35 up to recovery) {}; the linearizing laws spend "
+    "dipole on cancelling the gyroscopic terms that the PD leaves to the wheel."
 )
-def test_energy_ordering_of_table_i_in_the_short_scenario(short_table):
-    energies = {k: r.energy for k, r in short_table.items()}
-    assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
 
 
-@pytest.fixture(scope="module")
-def low_bandwidth_table():
-    # The full 35,000 s sequence (spin-up, B-dot, acquisition) from the first seeded random
-    # tumble, with the three laws at the design bandwidth σ = 0.03 instead of the default.
-    initial = table1.random_tumbles(1)[0]
-    scenario = chen2009_storm_scenario(duration_s=35_000.0, seed=2009, initial=initial)
-    campaign = run_campaign(table1.table_cases(scenario, sigma=0.03), processes=2)
-    return {case.label: r for case, r in zip(campaign.cases, campaign.results, strict=True)}
-
-
-def test_recovery_time_ordering_of_table_i_at_a_lower_design_bandwidth(low_bandwidth_table):
-    # Paper (Table I): μ 1.366e4 s < quasi-PD 1.940e4 s < classical PD 2.867e4 s.  The σ
-    # survey (`--tumbles 8 --sigmas 0.02,0.03,0.045,0.064,0.09`) finds this ordering from all
-    # eight tumbles at σ ≤ 0.03 but from two of eight at the default σ = 0.064; measured
-    # here: μ 17,172 s, quasi-PD 18,034 s, classical PD 23,428 s.
-    times = {k: r.recovery_time_s for k, r in low_bandwidth_table.items()}
-    assert all(t is not None for t in times.values()), times
-    assert times["mu-synthesis"] < times["quasi-PD"] < times["classical PD"], times
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "Chen 2009 Table I energy ordering (mu 5.743e5 < quasi-PD 7.915e5 < classical PD "
-        "1.140e6) not reproduced at sigma = 0.03 either, although the time ordering is: "
-        "measured classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5 (reversed at every sigma "
-        "of the survey)."
-    ),
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            name,
+            marks=pytest.mark.xfail(strict=True, reason=_ENERGY_NOT_REPRODUCED.format(measured)),
+        )
+        for name, measured in (
+            ("short scenario", "classical PD 7.26e4 < quasi-PD 9.19e4 < mu 9.24e4"),
+            (
+                "full sequence, sigma 0.03",
+                "classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5, "
+                "reversed at every sigma of the survey although the time ordering holds",
+            ),
+        )
+    ],
 )
-def test_energy_ordering_of_table_i_at_a_lower_design_bandwidth(low_bandwidth_table):
-    energies = {k: r.energy for k, r in low_bandwidth_table.items()}
+def test_energy_ordering_of_table_i(tables, name):
+    energies = {k: r.energy for k, r in tables[name].items()}
     assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
 
 

@@ -49,8 +49,11 @@ assumptions:
       0.5 °/s for 300 s (magrobust.sim.fsw.RecoverySequence defaults).
   - key: validation.scenarios[0].recovery
     reason: >-
-      No recovery criterion is printed. Pitch axis within 10° of the negative orbit normal
-      and relative rate below 0.05 °/s, held for at least 10 min until the end of the run.
+      No recovery criterion is printed. Table I's terminal errors, each with one component
+      at 19.93°-19.99°, suggest the clock stopped when all three angles entered ±20°
+      (examples/chen2009_table1.py reports that time too). Here a stricter one that counts
+      only a lasting recovery: pitch axis within 10° of the negative orbit normal and
+      relative rate below 0.05 °/s, held for at least 10 min until the end of the run.
   - key: validation.scenarios[0].storm.correlation_time_s
     reason: >-
       The paper gives only the 40 %–80 % bounds; a seeded random profile with knots every

@@ -144,6 +144,32 @@ def test_lmi_handles_singular_problem():
     assert result.gamma < 1.0  # open loop (K = 0) has ‖1/(s+1)‖∞ = 1
 
 
+def test_a_back_off_that_fails_verification_keeps_the_well_conditioned_bisection_result(
+    example_2_11, monkeypatch
+):
+    # The back-off exists to trade a little γ for conditioning.  When the first backed-off
+    # level fails verification (as SB10FD did at one D-K iteration of the distillation
+    # problem) and the bisection's controller is already well conditioned, that verified
+    # controller is kept; backing off further would only return a worse norm.
+    from magrobust.synthesis import hinf
+
+    optimal = hinfsyn(example_2_11, 1, 1, backoff=0.0)
+    upper = optimal.gamma_bounds[1]
+    real, failed = hinf._riccati_controller, []
+
+    def first_back_off_fails(P, nmeas, ncon, gamma):
+        if gamma == pytest.approx(upper * 1.01, rel=1e-12):  # the first back-off level
+            failed.append(gamma)
+            return None
+        return real(P, nmeas, ncon, gamma)
+
+    monkeypatch.setattr(hinf, "_riccati_controller", first_back_off_fails)
+    result = hinfsyn(example_2_11, 1, 1, backoff=0.01)
+    assert failed == [pytest.approx(upper * 1.01, rel=1e-12)]
+    assert result.gamma == pytest.approx(optimal.gamma, rel=1e-12)
+    assert result.gamma_synthesis == pytest.approx(upper, rel=1e-12)
+
+
 def test_infeasible_bracket_is_reported(example_2_11):
     with pytest.raises(InfeasibleError, match="infeasible"):
         hinfsyn(example_2_11, 1, 1, gamma_range=(0.5, 1.0))

@@ -14,7 +14,7 @@ def test_readme_python_example_runs():
     block = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)[0]
     namespace: dict = {}
     exec(compile(block.replace("display=True", "display=False"), "README.md", "exec"), namespace)
-    # The comment's figure: certified μ 0.975 on the distillation column (benchmarks/README).
-    assert namespace["result"].mu_peak == pytest.approx(0.975, abs=5e-4)
+    # The comment's figure: certified μ 0.976 on the distillation column (benchmarks/README).
+    assert namespace["result"].mu_peak == pytest.approx(0.976, abs=5e-4)
     assert namespace["run"].gate.passed
     assert namespace["sim"].euler_BO_deg.shape[1] == 3

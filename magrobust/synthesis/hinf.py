@@ -15,8 +15,10 @@ Near the optimum the central controller becomes ill-conditioned (fast poles, lar
 badly conditioned Riccati solutions). The final controller is therefore computed at
 ``gamma_synthesis = (1 + backoff) · γ_feasible``, with ``backoff`` (default 1 %; the D-K
 iteration uses 0.2 %) doubled, up to 10 %, until the Riccati condition estimates exceed
-``1e-12`` and the controller is no faster than 1e4 times the plant's own dynamics; pass
-``backoff=0`` to take the bisection result as it is.
+``1e-12`` and the controller is no faster than 1e4 times the plant's own dynamics; a level
+that fails verification ends the search when the controller in hand already meets both
+(backing off further would only worsen its norm).  Pass ``backoff=0`` to take the bisection
+result as it is.
 """
 
 from __future__ import annotations
@@ -300,6 +302,11 @@ def _hinfsyn_riccati(P, nmeas, ncon, gamma_range, rel_tol, backoff, assumptions)
                 best, gamma_synthesis = candidate, level
                 if _is_well_conditioned(candidate, Pb) or factor >= 0.1:
                     break
+            elif _is_well_conditioned(best, Pb):
+                # The backed-off level failed verification (an ill-conditioned Riccati at that
+                # γ): keep the verified, well-conditioned controller in hand rather than back
+                # off further to a worse norm.
+                break
             factor *= 2.0
     # The controller is designed on the balanced realization; its I/O map is that of P.
     closed_loop = P.lft(best.K, nu=ncon, ny=nmeas)

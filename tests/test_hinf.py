@@ -144,6 +144,18 @@ def test_lmi_handles_singular_problem():
     assert result.gamma < 1.0  # open loop (K = 0) has ‖1/(s+1)‖∞ = 1
 
 
+def test_default_back_off_costs_one_percent_on_example_2_11(example_2_11):
+    # S&P Example 2.11 (γ = 1.37): D21 = 1 is square, so the filter Riccati solution is zero
+    # and SB10FD reports its condition estimate as exactly 0.  That is not ill-conditioning:
+    # the default 1 % back-off must be accepted at once (it used to double to 8 %, γ 1.46).
+    optimal = hinfsyn(example_2_11, 1, 1, backoff=0.0)
+    result = hinfsyn(example_2_11, 1, 1)
+    upper = optimal.gamma_bounds[1]
+    assert result.gamma_synthesis == pytest.approx(upper * 1.01, rel=1e-12)
+    assert optimal.gamma <= result.gamma <= result.gamma_synthesis * (1 + 1e-7)
+    assert result.gamma == pytest.approx(1.37, rel=0.011)
+
+
 def test_a_back_off_that_fails_verification_keeps_the_well_conditioned_bisection_result(
     example_2_11, monkeypatch
 ):

@@ -154,7 +154,11 @@ def _verified(P, K, nmeas, ncon, gamma, rcond):
 
 
 def _is_well_conditioned(candidate: _Candidate, P: control.StateSpace) -> bool:
-    if np.min(candidate.rcond[2:]) < _RCOND_MIN:
+    # SB10FD reports exactly 0 for a Riccati equation whose solution is zero (the filter
+    # Riccati when D21 is square and A − B1 D21⁻¹ C2 is stable, as in S/KS mixed
+    # sensitivity): no estimate, not ill-conditioning.
+    riccati_rcond = candidate.rcond[2:]
+    if np.any((riccati_rcond > 0.0) & (riccati_rcond < _RCOND_MIN)):
         return False
     if candidate.K.nstates == 0:
         return True

@@ -341,6 +341,14 @@ def print_table(rows, wall_time_s=None) -> None:
             f"{_fmt(box['time_s'], '.4g')} s, J {_fmt(box['energy'], '.4g')}, attitude error "
             f"{'—' if attitude is None else [round(v, 2) for v in attitude]} °"
         )
+    verdicts = {
+        what: "holds" if paper_ordering(rows, key) else "does not hold"
+        for what, key in (("recovery time", "recovery_time_s"), ("energy", "energy"))
+    }
+    print(
+        "paper's ordering (μ < quasi-PD < classical PD): "
+        + ", ".join(f"{what} {verdict}" for what, verdict in verdicts.items())
+    )
     if wall_time_s is not None:
         print(f"campaign wall time {wall_time_s:.1f} s")
 

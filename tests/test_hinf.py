@@ -145,15 +145,39 @@ def test_lmi_handles_singular_problem():
 
 
 def test_default_back_off_costs_one_percent_on_example_2_11(example_2_11):
-    # S&P Example 2.11 (γ = 1.37): D21 = 1 is square, so the filter Riccati solution is zero
-    # and SB10FD reports its condition estimate as exactly 0.  That is not ill-conditioning:
-    # the default 1 % back-off must be accepted at once (it used to double to 8 %, γ 1.46).
+    # S&P Example 2.11 (γ = 1.37): D21 = 1 is square and A − B1 D21⁻¹ C2 is stable, so the
+    # filter Riccati solution is zero and SB10FD reports its condition estimate as exactly 0.
+    # That is not ill-conditioning: the default 1 % back-off must be accepted at once (it
+    # used to double to 8 %, γ 1.46).
+    from magrobust.synthesis import hinf
+
     optimal = hinfsyn(example_2_11, 1, 1, backoff=0.0)
-    result = hinfsyn(example_2_11, 1, 1)
     upper = optimal.gamma_bounds[1]
+    balanced = hinf._balanced(ct.ss(example_2_11))
+    assert list(hinf._zero_riccati_solutions(balanced, 1, 1)) == [False, True]
+    assert _riccati_controller(balanced, 1, 1, upper * 1.01).rcond[3] == 0.0
+    result = hinfsyn(example_2_11, 1, 1)
     assert result.gamma_synthesis == pytest.approx(upper * 1.01, rel=1e-12)
     assert optimal.gamma <= result.gamma <= result.gamma_synthesis * (1 + 1e-7)
     assert result.gamma == pytest.approx(1.37, rel=0.011)
+
+
+def _failing_back_off(monkeypatch, upper, fail_all_levels):
+    """Make SB10FD fail verification at the back-off levels upper·(1 + 0.01·2^k)."""
+    from magrobust.synthesis import hinf
+
+    real, failed = hinf._riccati_controller, []
+    levels = [upper * (1 + 0.01 * 2**k) for k in range(8)]
+
+    def controller(P, nmeas, ncon, gamma):
+        if any(gamma == pytest.approx(level, rel=1e-12) for level in levels):
+            if fail_all_levels or not failed:
+                failed.append(gamma)
+                return None
+        return real(P, nmeas, ncon, gamma)
+
+    monkeypatch.setattr(hinf, "_riccati_controller", controller)
+    return failed
 
 
 def test_a_back_off_that_fails_verification_keeps_the_well_conditioned_bisection_result(
@@ -163,23 +187,26 @@ def test_a_back_off_that_fails_verification_keeps_the_well_conditioned_bisection
     # level fails verification (as SB10FD did at one D-K iteration of the distillation
     # problem) and the bisection's controller is already well conditioned, that verified
     # controller is kept; backing off further would only return a worse norm.
+    optimal = hinfsyn(example_2_11, 1, 1, backoff=0.0)
+    failed = _failing_back_off(monkeypatch, optimal.gamma_bounds[1], fail_all_levels=False)
+    result = hinfsyn(example_2_11, 1, 1, backoff=0.01)
+    assert failed == [pytest.approx(optimal.gamma_bounds[1] * 1.01, rel=1e-12)]
+    assert result.gamma == pytest.approx(optimal.gamma, rel=1e-12)
+    assert result.gamma_synthesis == optimal.gamma_synthesis
+
+
+def test_a_back_off_that_never_verifies_stops_at_ten_percent(example_2_11, monkeypatch):
+    # Every back-off level fails and the bisection's controller counts as ill-conditioned:
+    # the search must still end, at the first level ≥ 10 % (1, 2, 4, 8, 16 %), and return
+    # the verified bisection controller (it used to double forever).
     from magrobust.synthesis import hinf
 
     optimal = hinfsyn(example_2_11, 1, 1, backoff=0.0)
-    upper = optimal.gamma_bounds[1]
-    real, failed = hinf._riccati_controller, []
-
-    def first_back_off_fails(P, nmeas, ncon, gamma):
-        if gamma == pytest.approx(upper * 1.01, rel=1e-12):  # the first back-off level
-            failed.append(gamma)
-            return None
-        return real(P, nmeas, ncon, gamma)
-
-    monkeypatch.setattr(hinf, "_riccati_controller", first_back_off_fails)
+    monkeypatch.setattr(hinf, "_is_well_conditioned", lambda *args: False)
+    failed = _failing_back_off(monkeypatch, optimal.gamma_bounds[1], fail_all_levels=True)
     result = hinfsyn(example_2_11, 1, 1, backoff=0.01)
-    assert failed == [pytest.approx(upper * 1.01, rel=1e-12)]
+    assert len(failed) == 5
     assert result.gamma == pytest.approx(optimal.gamma, rel=1e-12)
-    assert result.gamma_synthesis == pytest.approx(upper, rel=1e-12)
 
 
 def test_infeasible_bracket_is_reported(example_2_11):

@@ -14,11 +14,12 @@ returned ``gamma`` is that recomputed norm: a value the returned controller achi
 Near the optimum the central controller becomes ill-conditioned (fast poles, large gains,
 badly conditioned Riccati solutions). The final controller is therefore computed at
 ``gamma_synthesis = (1 + backoff) · γ_feasible``, with ``backoff`` (default 1 %; the D-K
-iteration uses 0.2 %) doubled, up to 10 %, until the Riccati condition estimates exceed
-``1e-12`` and the controller is no faster than 1e4 times the plant's own dynamics; a level
-that fails verification ends the search when the controller in hand already meets both
-(backing off further would only worsen its norm).  Pass ``backoff=0`` to take the bisection
-result as it is.
+iteration uses 0.2 %) doubled until the Riccati condition estimates exceed ``1e-12`` (an
+estimate of exactly 0 for a Riccati solution that is zero by the plant's structure does not
+count) and the controller is no faster than 1e4 times the plant's own dynamics, at most up to
+the first level ≥ 10 %.  A level that fails verification keeps the controller in hand, and
+ends the search when that one already meets both (backing off further would only worsen its
+norm).  Pass ``backoff=0`` to take the bisection result as it is.
 """
 
 from __future__ import annotations
@@ -128,6 +129,7 @@ class _Candidate:
     gamma: float
     peak_frequency_rad_s: float
     rcond: np.ndarray
+    gamma_synthesis: float
 
 
 def _riccati_controller(P: control.StateSpace, nmeas: int, ncon: int, gamma: float):
@@ -150,15 +152,33 @@ def _verified(P, K, nmeas, ncon, gamma, rcond):
     norm = hinfnorm(closed_loop)
     if not norm.value <= gamma * (1.0 + 1e-7):
         return None
-    return _Candidate(K, closed_loop, norm.value, norm.peak_frequency_rad_s, rcond)
+    return _Candidate(K, closed_loop, norm.value, norm.peak_frequency_rad_s, rcond, gamma)
 
 
-def _is_well_conditioned(candidate: _Candidate, P: control.StateSpace) -> bool:
-    # SB10FD reports exactly 0 for a Riccati equation whose solution is zero (the filter
-    # Riccati when D21 is square and A − B1 D21⁻¹ C2 is stable, as in S/KS mixed
-    # sensitivity): no estimate, not ill-conditioning.
+def _zero_riccati_solutions(P: control.StateSpace, nmeas: int, ncon: int) -> np.ndarray:
+    """Which of SB10FD's X and Y Riccati solutions are zero by the plant's structure.
+
+    Y = 0 when D21 is square and A − B1 D21⁻¹ C2 is stable (the measurements reveal the
+    disturbances, as in S/KS mixed sensitivity); dually X = 0 when D12 is square and
+    A − B2 D12⁻¹ C1 is stable.  SB10FD then reports that equation's condition estimate as
+    exactly 0, which is no estimate rather than ill-conditioning.
+    """
+    nw, nz = P.ninputs - ncon, P.noutputs - nmeas
+    A, B1, B2 = P.A, P.B[:, :nw], P.B[:, nw:]
+    C1, C2 = P.C[:nz], P.C[nz:]
+    D12, D21 = P.D[:nz, nw:], P.D[nz:, :nw]
+
+    def zero(B, D, C):
+        if D.shape[0] != D.shape[1] or np.linalg.matrix_rank(D) < D.shape[0]:
+            return False
+        return bool(np.all(np.linalg.eigvals(A - B @ np.linalg.solve(D, C)).real < 0))
+
+    return np.array([zero(B2, D12, C1), zero(B1, D21, C2)])
+
+
+def _is_well_conditioned(candidate: _Candidate, P: control.StateSpace, zero_solutions) -> bool:
     riccati_rcond = candidate.rcond[2:]
-    if np.any((riccati_rcond > 0.0) & (riccati_rcond < _RCOND_MIN)):
+    if np.any((riccati_rcond < _RCOND_MIN) & ~(zero_solutions & (riccati_rcond == 0.0))):
         return False
     if candidate.K.nstates == 0:
         return True
@@ -295,23 +315,18 @@ def _hinfsyn_riccati(P, nmeas, ncon, gamma_range, rel_tol, backoff, assumptions)
         return _riccati_controller(Pb, nmeas, ncon, gamma)
 
     lower, upper, best, count = _bisect(test, gamma_range, rel_tol)
-    gamma_synthesis = upper
+    zero_solutions = _zero_riccati_solutions(Pb, nmeas, ncon)
     factor = backoff
-    if factor > 0:
-        while True:
-            level = upper * (1.0 + factor)
-            candidate = test(level)
-            count += 1
-            if candidate is not None:
-                best, gamma_synthesis = candidate, level
-                if _is_well_conditioned(candidate, Pb) or factor >= 0.1:
-                    break
-            elif _is_well_conditioned(best, Pb):
-                # The backed-off level failed verification (an ill-conditioned Riccati at that
-                # γ): keep the verified, well-conditioned controller in hand rather than back
-                # off further to a worse norm.
-                break
-            factor *= 2.0
+    while factor > 0:
+        candidate = test(upper * (1.0 + factor))
+        count += 1
+        if candidate is not None:
+            best = candidate
+        # A level that fails verification (ill-conditioned Riccati there) keeps the controller
+        # in hand; stop once that one is well conditioned, or at the first level ≥ 10 %.
+        if _is_well_conditioned(best, Pb, zero_solutions) or factor >= 0.1:
+            break
+        factor *= 2.0
     # The controller is designed on the balanced realization; its I/O map is that of P.
     closed_loop = P.lft(best.K, nu=ncon, ny=nmeas)
     norm = hinfnorm(closed_loop)
@@ -320,7 +335,7 @@ def _hinfsyn_riccati(P, nmeas, ncon, gamma_range, rel_tol, backoff, assumptions)
         gamma=norm.value,
         closed_loop=closed_loop,
         peak_frequency_rad_s=norm.peak_frequency_rad_s,
-        gamma_synthesis=gamma_synthesis,
+        gamma_synthesis=best.gamma_synthesis,
         gamma_bounds=(lower, upper),
         method="riccati",
         iterations=count,

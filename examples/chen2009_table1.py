@@ -15,9 +15,9 @@ choice that sets the gains of all three laws) and, with ``--plot``, draws it aga
 
 Beside our recovery criterion, every run also reports the one Table I itself implies: each
 controller's printed terminal attitude error has its largest component at 19.93°, 19.99° or
-19.98°, three values that a run stopped at an arbitrary time would almost never give, so the
-paper evidently stopped the clock when the last Euler angle entered ±20° (rates then
-0.005–0.020 °/s) and printed the state at that moment.  :func:`paper_box_entry` gives that
+19.98°, three values that a run stopped at an arbitrary time would almost never give; this
+suggests that the paper stopped the clock when the last Euler angle entered ±20° (rates
+then 0.005–0.020 °/s) and printed the state at that moment.  :func:`paper_box_entry` gives that
 time, J up to it and the errors at it (first entry after acquisition starts).
 
 Choices (the paper prints none of these), identical for the three controllers:
@@ -449,8 +449,9 @@ def _plot_rows(axes, rows, x_key, x_offsets):
 def save_plots(output: dict, directory: str) -> list:
     """PNG figures of the sweep, the tumbles and the bandwidth survey; returns the paths.
 
-    The tumble figure shows the design bandwidth :data:`SIGMA` (all rows when they carry no
-    ``sigma``); the bandwidth figure is drawn when the tumbles cover more than one σ.
+    The tumble figure shows the design bandwidth :data:`SIGMA` when the tumbles include it,
+    else the smallest σ they have (rows without ``sigma`` count as :data:`SIGMA`); the
+    bandwidth figure is drawn when the tumbles cover more than one σ.
     """
     from matplotlib.figure import Figure
 
@@ -458,14 +459,16 @@ def save_plots(output: dict, directory: str) -> list:
 
     tumbles = output.get("tumbles", ())
     sigmas = sorted({row.get("sigma", SIGMA) for row in tumbles})
+    shown = SIGMA if SIGMA in sigmas or not sigmas else sigmas[0]
     step = min(np.diff(sigmas), default=0.0)
     figures = {
         "sweep": (output.get("sweep", ()), "storm_factor", (-0.015, 0.0, 0.015),
                   "constant storm factor (field fraction)",
                   "median and range over ±20 % inertia and the seeds"),
-        "tumbles": ([r for r in tumbles if r.get("sigma", SIGMA) == SIGMA],
+        "tumbles": ([r for r in tumbles if r.get("sigma", SIGMA) == shown],
                     "pitch_axis_error_at_acquisition_deg", (-1.5, 0.0, 1.5),
-                    "pitch-axis error when acquisition starts (°)", "random initial tumbles"),
+                    "pitch-axis error when acquisition starts (°)",
+                    f"random initial tumbles, σ = {shown:g}"),
         "bandwidth": (tumbles if len(sigmas) > 1 else (), "sigma",
                       (-0.1 * step, 0.0, 0.1 * step), "design bandwidth scale σ",
                       "median and range over the random tumbles"),

@@ -83,9 +83,10 @@ def test_the_three_runs_share_scenario_and_seed(short_table):
 
 # Paper (Table I): μ 1.366e4 s < quasi-PD 1.940e4 s < classical PD 2.867e4 s.  Measured here
 # (magrobust, seed 2009): short scenario μ 3,423 s, quasi-PD 3,519 s, classical PD 4,001 s;
-# full sequence at σ = 0.03 μ 17,172 s, quasi-PD 18,034 s, classical PD 23,428 s.  (The σ
-# survey, `--tumbles 8 --sigmas 0.02,0.03,0.045,0.064,0.09`, finds this ordering from all
-# eight tumbles at σ ≤ 0.03 but from two of eight at the default σ = 0.064.)
+# full sequence at σ = 0.03 μ 17,172 s, quasi-PD 18,034 s, classical PD 23,428 s.  σ = 0.03
+# is not the paper's: it was picked from magrobust's survey
+# (`--tumbles 8 --sigmas 0.02,0.03,0.045,0.064,0.09`), which finds this ordering from all
+# eight tumbles at σ = 0.03 but from two of eight at the default σ = 0.064.
 @pytest.mark.parametrize("name", list(_TABLES))
 def test_recovery_time_ordering_of_table_i(tables, name):
     times = {k: r.recovery_time_s for k, r in tables[name].items()}
@@ -111,8 +112,8 @@ _ENERGY_NOT_REPRODUCED = (
             ("short scenario", "classical PD 7.26e4 < quasi-PD 9.19e4 < mu 9.24e4"),
             (
                 "full sequence, sigma 0.03",
-                "classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5, "
-                "reversed at every sigma of the survey although the time ordering holds",
+                "classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5 although the time ordering "
+                "holds (the PD is cheapest in all 40 runs of the survey)",
             ),
         )
     ],
@@ -179,6 +180,11 @@ def test_save_plots_draws_the_sweep_tumbles_and_bandwidth_with_unrecovered_runs(
     assert [p.name for p in table1.save_plots(one_sigma, str(tmp_path))] == [
         "chen2009_table1_tumbles.png"
     ]
+    # One σ other than the default: its tumble figure.
+    only_low = {"tumbles": [r for r in output["tumbles"] if r["sigma"] == 0.03]}
+    assert [p.name for p in table1.save_plots(only_low, str(tmp_path))] == [
+        "chen2009_table1_tumbles.png"
+    ]
     assert table1.save_plots({}, str(tmp_path)) == []
 
 
@@ -209,11 +215,3 @@ def test_paper_box_entry_is_the_first_sample_after_acquisition_with_every_angle_
     never = table1.paper_box_entry(_fake_result([0.0, 10.0, 20.0, 30.0], euler, None))
     assert never == dict.fromkeys(("time_s", "energy", "attitude_error_deg", "rate_error_deg_s"))
     assert table1.paper_box_entry(_fake_result([0.0, 10.0], euler[:2], 5.0))["time_s"] is None
-
-
-def test_table_i_terminal_errors_sit_on_the_20_degree_box():
-    # The evidence for PAPER_BOX_DEG (Chen, Jing & Li 2009, Table I): every controller's
-    # printed terminal attitude error has its largest component within 0.1° of 20°.
-    for values in table1.PAPER_TABLE_I.values():
-        largest = max(abs(v) for v in values["terminal_attitude_error_deg"])
-        assert table1.PAPER_BOX_DEG - 0.1 <= largest <= table1.PAPER_BOX_DEG

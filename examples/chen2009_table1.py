@@ -17,8 +17,9 @@ Beside our recovery criterion, every run also reports the one Table I itself imp
 controller's printed terminal attitude error has its largest component at 19.93°, 19.99° or
 19.98°, three values that a run stopped at an arbitrary time would almost never give; this
 suggests that the paper stopped the clock when the last Euler angle entered ±20° (rates
-then 0.005–0.020 °/s) and printed the state at that moment.  :func:`paper_box_entry` gives that
-time, J up to it and the errors at it (first entry after acquisition starts).
+then 0.005–0.020 °/s) and printed the state at that moment.
+:meth:`~magrobust.sim.result.SimulationResult.euler_box_entry` gives that time, J up to it
+and the errors at it (first entry after acquisition starts).
 
 Choices (the paper prints none of these), identical for the three controllers:
 
@@ -76,6 +77,7 @@ from magrobust.sim.fsw.lti_controller import MuController
 from magrobust.sim.fsw.pd import ClassicalPDController
 from magrobust.sim.fsw.quasi_pd import CHEN2009_TRANSFORM, QuasiPDController
 from magrobust.sim.fsw.sequence import RecoverySequence
+from magrobust.sim.result import EULER_BOX_DEG
 from magrobust.sim.scenario import InitialState, StormProfile, chen2009_storm_scenario
 from magrobust.sim.spacecraft import Spacecraft
 
@@ -162,35 +164,6 @@ def table_cases(scenario, spacecraft=None, *, sigma=SIGMA, bias_N_m_s=WHEEL_BIAS
     ]
 
 
-#: Half-width (deg) of the box that Table I's terminal errors imply as the paper's recovery
-#: criterion: each of the three printed attitude errors has one component at 19.93–19.99°,
-#: i.e. the paper stopped the clock when the last Euler angle entered ±20° (module docstring).
-PAPER_BOX_DEG = 20.0
-
-
-def paper_box_entry(result, box_deg: float = PAPER_BOX_DEG) -> dict:
-    """First time after acquisition began that roll, pitch and yaw all lie within ±``box_deg``.
-
-    The criterion Table I's terminal errors imply (:data:`PAPER_BOX_DEG`), evaluated on the
-    stored histories (every ``decimation`` ticks); the energy J is taken up to that time and
-    the attitude and rate errors at it (the paper's "terminal" errors).  All None when the box
-    is never entered.
-    """
-    h = result.histories
-    start = next((t for t, phase in result.events if phase == "acquisition"), None)
-    inside = np.all(np.abs(h["euler_BO_deg"]) <= box_deg, axis=1)
-    hits = np.flatnonzero(inside & (h["t_s"] >= (math.inf if start is None else start)))
-    if hits.size == 0:
-        return dict.fromkeys(("time_s", "energy", "attitude_error_deg", "rate_error_deg_s"))
-    k = hits[0]
-    return {
-        "time_s": float(h["t_s"][k]),
-        "energy": float(h["energy"][k]),
-        "attitude_error_deg": [float(v) for v in h["euler_BO_deg"][k]],
-        "rate_error_deg_s": [float(v) for v in np.degrees(h["omega_BO_B_rad_s"][k])],
-    }
-
-
 def _row(case, result) -> dict:
     return {
         "controller": case.label,
@@ -200,7 +173,7 @@ def _row(case, result) -> dict:
         "terminal_attitude_error_deg": [float(v) for v in result.terminal_attitude_error_deg],
         "terminal_rate_error_deg_s": [float(v) for v in result.terminal_rate_error_deg_s],
         "acquisition_start_s": next((t for t, p in result.events if p == "acquisition"), None),
-        "paper_box_entry": paper_box_entry(result),
+        "paper_box_entry": result.euler_box_entry(),
         "wall_time_s": result.wall_time_s,
     }
 
@@ -337,7 +310,7 @@ def print_table(rows, wall_time_s=None) -> None:
         box = row["paper_box_entry"]
         attitude = box["attitude_error_deg"]
         print(
-            f"{'':14s} paper's implied criterion (all angles within ±{PAPER_BOX_DEG:g}°): "
+            f"{'':14s} paper's implied criterion (all angles within ±{EULER_BOX_DEG:g}°): "
             f"{_fmt(box['time_s'], '.4g')} s, J {_fmt(box['energy'], '.4g')}, attitude error "
             f"{'—' if attitude is None else [round(v, 2) for v in attitude]} °"
         )

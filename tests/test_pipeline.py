@@ -5,17 +5,21 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from magrobust.errors import InvalidInputError
 from magrobust.pipeline import DesignRun
 from magrobust.pipeline.gate import evaluate_gate
 from magrobust.pipeline.output import load_design_run, write_outputs
+from magrobust.pipeline.paper import paper_comparison
 from magrobust.pipeline.run import run_design
 from magrobust.pipeline.summary import jsonable, summary_json
 from magrobust.recipes import parse_recipe
 from magrobust.recipes.schema import Gate
+from magrobust.sim.result import SimulationResult
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 
@@ -37,6 +41,33 @@ def test_flagship_synthesis(flagship):
     paper = {p.quantity: p for p in flagship.paper_comparison}
     assert paper["γ (certified μ)"].paper == 0.9986310
     assert paper["recovery time"].ours is None  # not simulated in this run
+    # Table I's recovery time again, beside the ±20° box entry its terminal errors imply.
+    at_box = paper["recovery time at the ±20° entry Table I implies"]
+    assert (at_box.ours, at_box.paper) == (None, 1.366e4)
+
+
+def test_table_i_comparison_at_the_box_entry_says_when_the_box_is_never_entered():
+    # A PD run whose pitch angle stays at 40°: our values at the ±20° entry are "not entered"
+    # (not "not computed"), beside Table I's classical PD (Chen, Jing & Li 2009).
+    t_s = np.array([0.0, 10.0])
+    histories = {
+        "t_s": t_s,
+        "euler_BO_deg": np.array([[1.0, 40.0, 1.0]] * 2),
+        "omega_BO_B_rad_s": np.zeros((2, 3)),
+        "energy": t_s,
+    }
+    simulation = SimulationResult(
+        "s", "pd", histories, None, 0.0, 0.0, (1.0, 40.0, 1.0), (0.0,) * 3, 0.0, 0.0, 2, 0.1, 1, ()
+    )
+    run = SimpleNamespace(
+        recipe=SimpleNamespace(report=SimpleNamespace(paper_comparison="chen2009_table1")),
+        synthesis=SimpleNamespace(method="pd"),
+        simulations=(simulation,),
+    )
+    rows = {row.quantity: row for row in paper_comparison(run)}
+    at_box = rows["attitude error at the ±20° entry Table I implies"]
+    assert (at_box.ours, at_box.paper) == ("not entered", [19.93, 16.02, -13.94])
+    assert rows["terminal attitude error"].ours == [1.0, 40.0, 1.0]
 
 
 def test_flagship_summary_contract(flagship):

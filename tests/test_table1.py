@@ -16,7 +16,6 @@ from __future__ import annotations
 import importlib.util
 import math
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -186,32 +185,3 @@ def test_save_plots_draws_the_sweep_tumbles_and_bandwidth_with_unrecovered_runs(
         "chen2009_table1_tumbles.png"
     ]
     assert table1.save_plots({}, str(tmp_path)) == []
-
-
-def _fake_result(t_s, euler_deg, acquisition_s):
-    t_s = np.asarray(t_s, dtype=float)
-    histories = {
-        "t_s": t_s,
-        "euler_BO_deg": np.asarray(euler_deg, dtype=float),
-        "omega_BO_B_rad_s": np.tile(np.radians([0.01, -0.02, 0.005]), (t_s.size, 1)),
-        "energy": 10.0 * t_s,
-    }
-    events = () if acquisition_s is None else ((0.0, "spin_up"), (acquisition_s, "acquisition"))
-    return SimpleNamespace(histories=histories, events=events)
-
-
-def test_paper_box_entry_is_the_first_sample_after_acquisition_with_every_angle_inside():
-    euler = [
-        [5.0, 5.0, 5.0],  # inside, but B-dot still running: a tumble passing through
-        [30.0, 0.0, 0.0],
-        [19.9, -20.0, 3.0],  # first inside after acquisition (±20° inclusive)
-        [1.0, 1.0, 1.0],
-    ]
-    entry = table1.paper_box_entry(_fake_result([0.0, 10.0, 20.0, 30.0], euler, 10.0))
-    assert entry["time_s"] == 20.0
-    assert entry["energy"] == 200.0
-    assert entry["attitude_error_deg"] == [19.9, -20.0, 3.0]
-    np.testing.assert_allclose(entry["rate_error_deg_s"], [0.01, -0.02, 0.005], rtol=1e-12)
-    never = table1.paper_box_entry(_fake_result([0.0, 10.0, 20.0, 30.0], euler, None))
-    assert never == dict.fromkeys(("time_s", "energy", "attitude_error_deg", "rate_error_deg_s"))
-    assert table1.paper_box_entry(_fake_result([0.0, 10.0], euler[:2], 5.0))["time_s"] is None

@@ -22,7 +22,7 @@ from magrobust.sim.environment.frames import ecef_to_eci, eci_to_ecef
 from magrobust.sim.environment.grid import EnvironmentGrid, prepare_environment
 from magrobust.sim.environment.igrf import igrf
 from magrobust.sim.fsw import BdotController, Command, ZeroController
-from magrobust.sim.result import euler_321_from_quaternion, recovery_time
+from magrobust.sim.result import SimulationResult, euler_321_from_quaternion, recovery_time
 from magrobust.sim.scenario import (
     CHEN2009_ORBIT_ELEMENTS,
     Disturbances,
@@ -412,3 +412,43 @@ def test_bdot_takes_a_5_deg_s_tumble_below_0p5_deg_s_in_the_paper_orbit():
     below = np.flatnonzero(rate_deg_s < 0.5)
     assert below.size and np.all(rate_deg_s[below[0] :] < 0.5)
     assert 5000.0 < result.t_s[below[0]] < 9000.0
+
+
+def _stored_run(euler_deg, events):
+    t_s = 10.0 * np.arange(len(euler_deg))
+    histories = {
+        "t_s": t_s,
+        "euler_BO_deg": np.asarray(euler_deg, dtype=float),
+        "omega_BO_B_rad_s": np.tile(np.radians([0.01, -0.02, 0.005]), (t_s.size, 1)),
+        "energy": 10.0 * t_s,
+    }
+    return SimulationResult(
+        "s", "c", histories, None, 0.0, 0.0, (0.0,) * 3, (0.0,) * 3, 0.0, 0.0, 4, 0.1, 1, events
+    )
+
+
+def test_euler_box_entry_is_the_first_sample_in_acquisition_with_every_angle_inside(tmp_path):
+    euler = [
+        [5.0, 5.0, 5.0],  # inside, but B-dot still running: a tumble passing through
+        [30.0, 0.0, 0.0],
+        [19.9, -20.0, 3.0],  # the first inside once acquisition runs (±20° inclusive)
+        [1.0, 1.0, 1.0],
+    ]
+    run = _stored_run(euler, ((0.0, "detumble"), (10.0, "acquisition")))
+    entry = run.euler_box_entry(20.0)
+    assert (entry["time_s"], entry["energy"]) == (20.0, 200.0)
+    assert entry["attitude_error_deg"] == [19.9, -20.0, 3.0]
+    np.testing.assert_allclose(entry["rate_error_deg_s"], [0.01, -0.02, 0.005], rtol=1e-12)
+    assert run.euler_box_entry(10.0)["time_s"] == 30.0
+    summary = run.summary()
+    assert summary["box_entry_time_s"] == 20.0
+    assert summary["box_entry_attitude_error_deg"] == [19.9, -20.0, 3.0]
+    stored = np.load(run.to_npz(tmp_path / "run.npz"))
+    assert float(stored["metrics/box_entry_energy"]) == 200.0
+    # Phases that never reach acquisition: never entered; no phases at all: from t = 0.
+    never = _stored_run(euler, ((0.0, "detumble"),)).euler_box_entry(20.0)
+    assert never == dict.fromkeys(("time_s", "energy", "attitude_error_deg", "rate_error_deg_s"))
+    assert _stored_run(euler, ()).euler_box_entry(20.0)["time_s"] == 0.0
+    assert np.isnan(
+        np.load(_stored_run(euler[1:2], ()).to_npz(tmp_path / "x.npz"))["metrics/box_entry_time_s"]
+    )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from magrobust.pipeline.design_run import DesignRun, PaperValue
+from magrobust.sim.result import EULER_BOX_DEG
 
 __all__ = ["CHEN2009_TABLE1", "MADHANA_MOHAN2023_TABLE4", "paper_comparison"]
 
@@ -54,6 +55,11 @@ def paper_comparison(run: DesignRun) -> tuple[PaperValue, ...]:
         def ours(key):
             return None if simulation is None else _value(simulation, key)
 
+        box = {} if simulation is None else simulation.euler_box_entry()
+        if simulation is not None and box["time_s"] is None:
+            box = dict.fromkeys(box, "not entered")
+        at_box = f"at the ±{EULER_BOX_DEG:g}° entry Table I implies"
+
         rows += [
             PaperValue("recovery time", ours("recovery_time_s"), recovery, "s", source),
             PaperValue("energy J (eq. 35)", ours("energy"), energy, "A² m² s", source),
@@ -71,6 +77,17 @@ def paper_comparison(run: DesignRun) -> tuple[PaperValue, ...]:
                 "deg/s",
                 source,
             ),
+        ]
+        # Table I's "terminal" errors sit on the ±20° box (EULER_BOX_DEG): the paper's numbers
+        # again, beside ours taken where the paper appears to have stopped its clock.
+        rows += [
+            PaperValue(f"{what} {at_box}", box.get(key), printed, unit, source)
+            for what, key, printed, unit in (
+                ("recovery time", "time_s", recovery, "s"),
+                ("energy J", "energy", energy, "A² m² s"),
+                ("attitude error", "attitude_error_deg", list(attitude), "deg"),
+                ("rate error", "rate_error_deg_s", list(rate), "deg/s"),
+            )
         ]
     if which == "madhana_mohan2023_table4" and run.step_info is not None:
         source = "Madhana Mohan et al. (2023), Table 4"

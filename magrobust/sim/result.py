@@ -8,7 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["HISTORY_UNITS", "SimulationResult", "euler_321_from_quaternion", "recovery_time"]
+__all__ = [
+    "EULER_BOX_DEG",
+    "HISTORY_UNITS",
+    "SimulationResult",
+    "euler_321_from_quaternion",
+    "recovery_time",
+]
 
 #: Name → unit of every time history in :attr:`SimulationResult.histories`.
 HISTORY_UNITS = {
@@ -28,6 +34,13 @@ HISTORY_UNITS = {
     "omega_BN_B_meas_rad_s": "rad/s (gyro)",
     "energy": "A^2 m^2 s (cumulative J of eq. 35)",
 }
+
+
+#: Half-width (deg) of the roll/pitch/yaw box of :meth:`SimulationResult.euler_box_entry`.
+#: Chen, Jing & Li (2009), Table I, prints for each controller a terminal attitude error whose
+#: largest component is 19.93°, 19.99° or 19.98°, which suggests the paper stopped its clock
+#: when the last angle entered ±20° and printed the state at that moment.
+EULER_BOX_DEG = 20.0
 
 
 def euler_321_from_quaternion(q_BO) -> np.ndarray:
@@ -124,8 +137,44 @@ class SimulationResult:
         """True when the recovery criterion was met and held to the end."""
         return self.recovery_time_s is not None
 
+    def euler_box_entry(self, box_deg: float = EULER_BOX_DEG) -> dict:
+        """First stored sample, once acquisition runs, with roll, pitch, yaw all in ±``box_deg``.
+
+        The recovery criterion that Table I of Chen, Jing & Li (2009) implies
+        (:data:`EULER_BOX_DEG`), evaluated on the stored histories (every ``decimation``
+        ticks).  "Once acquisition runs": from the controller's ``"acquisition"`` phase on,
+        never when it has phases but did not reach that one, and from t = 0 when it reports
+        no phases at all (so a tumble passing through the box during B-dot does not count).
+
+        Returns
+        -------
+        dict
+            ``time_s``, ``energy`` (J of eq. 35 up to that time), ``attitude_error_deg``
+            (roll, pitch, yaw) and ``rate_error_deg_s`` (ω_BO_B) there; all None when the
+            box is never entered.
+        """
+        h = self.histories
+        never = math.inf if self.events else 0.0
+        start = next((t for t, phase in self.events if phase == "acquisition"), never)
+        inside = np.all(np.abs(h["euler_BO_deg"]) <= box_deg, axis=1) & (h["t_s"] >= start)
+        hits = np.flatnonzero(inside)
+        if hits.size == 0:
+            return dict.fromkeys(("time_s", "energy", "attitude_error_deg", "rate_error_deg_s"))
+        k = hits[0]
+        return {
+            "time_s": float(h["t_s"][k]),
+            "energy": float(h["energy"][k]),
+            "attitude_error_deg": [float(v) for v in h["euler_BO_deg"][k]],
+            "rate_error_deg_s": [float(v) for v in np.degrees(h["omega_BO_B_rad_s"][k])],
+        }
+
     def summary(self) -> dict:
-        """The ``summary.json`` "simulations" entry of DESIGN.md (plain floats and lists)."""
+        """The ``summary.json`` "simulations" entry of DESIGN.md (plain floats and lists).
+
+        Beyond DESIGN.md's keys: ``energy_total``, ``seed`` and the ``box_entry_*`` values of
+        :meth:`euler_box_entry` (±:data:`EULER_BOX_DEG`).
+        """
+        box = self.euler_box_entry()
         return {
             "scenario": self.scenario_name,
             "controller": self.controller_name,
@@ -136,6 +185,7 @@ class SimulationResult:
             "terminal_rate_error_deg_s": list(self.terminal_rate_error_deg_s),
             "seed": self.seed,
             "wall_time_s": self.wall_time_s,
+            **{f"box_entry_{key}": value for key, value in box.items()},
         }
 
     def to_npz(self, path) -> Path:

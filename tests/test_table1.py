@@ -95,8 +95,7 @@ def test_recovery_time_ordering_of_table_i(tables, name):
 
 _ENERGY_NOT_REPRODUCED = (
     "Chen 2009 Table I energy ordering (mu 5.743e5 < quasi-PD 7.915e5 < classical PD 1.140e6) "
-    "not reproduced: measured here (eq. 35 up to recovery) {}; the linearizing laws spend "
-    "dipole on cancelling the gyroscopic terms that the PD leaves to the wheel."
+    "not reproduced: measured here (eq. 35 up to recovery) {}."
 )
 
 
@@ -108,7 +107,13 @@ _ENERGY_NOT_REPRODUCED = (
             marks=pytest.mark.xfail(strict=True, reason=_ENERGY_NOT_REPRODUCED.format(measured)),
         )
         for name, measured in (
-            ("short scenario", "classical PD 7.26e4 < quasi-PD 9.19e4 < mu 9.24e4"),
+            (
+                "short scenario",
+                "classical PD 7.26e4 < quasi-PD 9.19e4 < mu 9.24e4; a quasi-PD whose model omits "
+                "the wheel spends 7.50e4 and recovers in the PD's time (4,004 s against 4,001 "
+                "s), so the extra dipole buys the speed by cancelling the wheel's gyroscopic "
+                "terms",
+            ),
             (
                 "full sequence, sigma 0.03",
                 "classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5 although the time ordering "

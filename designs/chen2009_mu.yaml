@@ -16,7 +16,11 @@ assumptions:
     reason: >-
       The paper prints the weights but not the figure. Multiplicative actuator uncertainty,
       disturbance at the plant input and noise on the measurement reproduce the printed
-      K(s)'s order (5) and its W1/W2/Wunc poles and zeros.
+      K(s)'s order (5) and its W1/W2/Wunc poles and zeros. Its consequence: W2 weights the
+      error little at low frequency, and the synthesized K(s) has DC gain +16.7 (the printed
+      one -0.20), so b0 K(0) cancels 89 % of a0. The storm run recovers the pitch axis but
+      leaves the pitch angle itself 23°-52° off at 35,000 s, where the printed K(z) in the
+      same loop settles it within 0.5° (four tumbles measured outside the repository).
   - key: plant.a0
     reason: >-
       Transform (31) coefficients are not printed. a0 and a1 put the poles of G(s) at -5 and

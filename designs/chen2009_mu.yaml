@@ -19,8 +19,9 @@ assumptions:
       K(s)'s order (5) and its W1/W2/Wunc poles and zeros. Its consequence: W2 weights the
       error little at low frequency, and the synthesized K(s) has DC gain +16.7 (the printed
       one -0.20), so b0 K(0) cancels 89 % of a0. The storm run recovers the pitch axis but
-      leaves the pitch angle itself 23°-52° off at 35,000 s, where the printed K(z) in the
-      same loop settles it within 0.5° (four tumbles measured outside the repository).
+      leaves the pitch angle itself 52° off at 35,000 s, where the printed K(z) in the same
+      loop settles it within 0.4° (python examples/chen2009_table1.py --own-mu; 23°-30°
+      against 0.5° from three random tumbles).
   - key: plant.a0
     reason: >-
       Transform (31) coefficients are not printed. a0 and a1 put the poles of G(s) at -5 and

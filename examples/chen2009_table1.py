@@ -10,6 +10,8 @@ its own random initial tumble and sensor noise).
 ``--tumbles N`` repeats the comparison from ``N`` seeded random initial tumbles (attitude
 uniform over SO(3), the default's 5.4 °/s rate in a random direction), so that the verdict
 does not rest on one arbitrary initial state, and counts how often each ordering holds.
+``--own-mu`` adds a fourth row, magrobust's own μ controller (``designs/chen2009_mu.yaml``
+synthesized by D-K iteration, scaled and discretized like the printed K(z)) in the same loop.
 ``--sigmas a,b,...`` runs that comparison at several design bandwidth scales σ (the one
 choice that sets the gains of all three laws) and, with ``--plot``, draws it against σ.
 
@@ -54,7 +56,8 @@ Choices (the paper prints none of these), identical for the three controllers:
   0.4–0.8 with 30 min knots; seed 2009).
 
 Usage: ``python examples/chen2009_table1.py [--duration 35000] [--seed 2009]
-[--processes 2] [--sweep] [--tumbles N] [--sigmas 0.064] [--plot DIR] [--out FILE]``.
+[--processes 2] [--own-mu] [--sweep] [--tumbles N] [--sigmas 0.064] [--plot DIR]
+[--out FILE]``.
 """
 
 from __future__ import annotations
@@ -109,6 +112,10 @@ PAPER_K_S = {
     "poles": (-4.989, -0.577, -0.3081, -0.1, -0.02001),
     "gain": -7.9542,
 }
+#: Label of magrobust's own μ controller (``--own-mu``), and the Table I row it is set beside.
+OWN_MU_LABEL = "mu (magrobust)"
+PAPER_ROW = {OWN_MU_LABEL: "mu-synthesis"}
+FLAGSHIP_RECIPE = Path(__file__).resolve().parents[1] / "designs" / "chen2009_mu.yaml"
 #: Wheel bias along y_B (N m s); the sign is discussed in the module docstring.
 WHEEL_BIAS_N_M_S = -0.4
 #: Frequency scale of the paper's μ design (module docstring).
@@ -150,17 +157,43 @@ class _Factory:
         elif self.label == "quasi-PD":
             inner = QuasiPDController(d["zeta"], d["omega_n_rad_s"], model=model)
         else:
-            inner = MuController(d["K"], d["a0"], d["a1"], d["b0"], model=model)
+            K = d["K_magrobust"] if self.label == OWN_MU_LABEL else d["K"]
+            inner = MuController(K, d["a0"], d["a1"], d["b0"], model=model)
         return RecoverySequence(inner, wheel_nominal_momentum_N_m_s=self.bias)
 
 
-def table_cases(scenario, spacecraft=None, *, sigma=SIGMA, bias_N_m_s=WHEEL_BIAS_N_M_S):
-    """The three Table I runs of ``scenario`` as campaign cases (same everything but the law)."""
+def magrobust_mu_controller(
+    sigma: float = SIGMA, control_period_s: float = CONTROL_PERIOD_S
+) -> control.StateSpace:
+    """magrobust's own μ controller: ``designs/chen2009_mu.yaml`` synthesized by D-K iteration
+    (the paper's weights), frequency-scaled by ``sigma`` and discretized (zoh) like the
+    printed one in :func:`scaled_mu_design`.
+    """
+    from magrobust.lti.scaling import frequency_scale
+    from magrobust.pipeline.run import run_design
+
+    design = run_design(FLAGSHIP_RECIPE, progress=False, simulate=False)
+    K_s = frequency_scale(design.controller_continuous, sigma)
+    return c2d(K_s, control_period_s, method="zoh")
+
+
+def table_cases(
+    scenario, spacecraft=None, *, sigma=SIGMA, bias_N_m_s=WHEEL_BIAS_N_M_S, own_mu=False
+):
+    """The Table I runs of ``scenario`` as campaign cases (same everything but the law).
+
+    The paper's three laws; with ``own_mu`` a fourth, :data:`OWN_MU_LABEL`, flies
+    :func:`magrobust_mu_controller` in place of the printed K(z).
+    """
     design = scaled_mu_design(sigma)
+    labels = list(PAPER_TABLE_I)
+    if own_mu:
+        design["K_magrobust"] = magrobust_mu_controller(sigma)
+        labels.append(OWN_MU_LABEL)
     extra = {} if spacecraft is None else {"spacecraft": spacecraft}
     return [
         CampaignCase(scenario, _Factory(label, design, bias_N_m_s), label=label, **extra)
-        for label in PAPER_TABLE_I
+        for label in labels
     ]
 
 
@@ -178,12 +211,18 @@ def _row(case, result) -> dict:
     }
 
 
-def run(duration_s: float = 35_000.0, seed: int = 2009, processes: int = 2) -> dict:
-    """Simulate the three controllers; rows (ours with the paper's) and the campaign wall time."""
+def run(
+    duration_s: float = 35_000.0, seed: int = 2009, processes: int = 2, own_mu: bool = False
+) -> dict:
+    """Simulate the controllers; rows (ours with the paper's) and the campaign wall time.
+
+    With ``own_mu`` the table has a fourth row, magrobust's own μ controller (compared with
+    the paper's μ row).
+    """
     scenario = chen2009_storm_scenario(duration_s=duration_s, seed=seed)
-    campaign = run_campaign(table_cases(scenario), processes=processes)
+    campaign = run_campaign(table_cases(scenario, own_mu=own_mu), processes=processes)
     rows = [
-        {**_row(case, result), "paper": PAPER_TABLE_I[case.label]}
+        {**_row(case, result), "paper": PAPER_TABLE_I[PAPER_ROW.get(case.label, case.label)]}
         for case, result in zip(campaign.cases, campaign.results, strict=True)
     ]
     return {"rows": rows, "wall_time_s": campaign.wall_time_s}
@@ -472,6 +511,11 @@ def main(argv=None) -> int:
     parser.add_argument("--processes", type=int, default=2)
     parser.add_argument("--sweep", action="store_true", help="storm × inertia robustness sweep")
     parser.add_argument(
+        "--own-mu",
+        action="store_true",
+        help="add magrobust's own synthesized μ controller to the table (designs/chen2009_mu.yaml)",
+    )
+    parser.add_argument(
         "--tumbles", type=int, default=0, help="also compare from N random initial tumbles"
     )
     parser.add_argument(
@@ -483,7 +527,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=None, help="write the rows as JSON to this file")
     args = parser.parse_args(argv)
     start = time.perf_counter()
-    table = run(args.duration, args.seed, args.processes)
+    table = run(args.duration, args.seed, args.processes, own_mu=args.own_mu)
     print_table(table["rows"], table["wall_time_s"])
     output = {"table": table}
     if args.sweep:

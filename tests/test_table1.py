@@ -127,6 +127,23 @@ def test_energy_ordering_of_table_i(tables, name):
     assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
 
 
+def test_own_mu_row_flies_magrobusts_synthesized_controller_beside_the_papers_mu_row():
+    # --own-mu: the flagship recipe's D-K controller (5 states, certified μ 0.8897 <
+    # the paper's γ 0.9986, tests/test_pipeline.py) in place of the printed K(z).
+    K = table1.magrobust_mu_controller()
+    printed = table1.scaled_mu_design()["K"]
+    assert (K.nstates, K.dt) == (5, 0.1)
+    # DC gain of the printed K(s) (Chen et al. 2009, §V.A): −7.9542·5·0.4·0.02247·9.971e−4 /
+    # (4.989·0.577·0.3081·0.1·0.02001) = −0.2008, kept by the scaling and the zoh; magrobust's
+    # own K has a positive DC gain (+16.7, the recipe's interconnection assumption).
+    assert float(np.real(printed(1.0))) == pytest.approx(-0.2008, rel=1e-3)
+    assert float(np.real(K(1.0))) > 0.0
+    table = table1.run(duration_s=20.0, processes=1, own_mu=True)
+    rows = {row["controller"]: row for row in table["rows"]}
+    assert list(rows) == [*table1.PAPER_TABLE_I, table1.OWN_MU_LABEL]
+    assert rows[table1.OWN_MU_LABEL]["paper"] == table1.PAPER_TABLE_I["mu-synthesis"]
+
+
 def test_random_tumbles_are_seeded_uniform_and_keep_the_default_rate():
     default_rate = np.linalg.norm(chen2009_storm_scenario().initial.omega_BO_B_rad_s)
     tumbles = table1.random_tumbles(2000, seed=7)

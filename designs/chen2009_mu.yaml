@@ -32,6 +32,12 @@ assumptions:
     reason: >-
       Not printed. 0.006 is the round value for which the D-K iteration ends, like the
       paper's, just below mu = 1 with a 5th-order controller (b0 = 0.01 gives mu = 1.45).
+      The printed K(s) agrees: in this interconnection its mu peak equals the printed
+      gamma 0.99863 at b0 = 0.00577. Its consequence: the loop gain |b0 K/(s^2 + a1 s + a0)|
+      then stays below 0.18 at every frequency, so K changes the quasi-PD loop by at most
+      about 20 %. In the storm survey (8 tumbles, 5 bandwidths) the mu row recovers within
+      13 % of the quasi-PD's time in all 31 runs where both recover; Table I has mu 30 %
+      faster.
   - key: validation.scenarios[0].orbit.epoch
     reason: The paper says "IGRF 2005" but gives no date; the start of 2005 is taken.
   - key: validation.scenarios[0].initial.euler_BO_deg

@@ -9,6 +9,7 @@ printed K's zeros −5 and −0.02247 (a1 = 5.02247, a0 = 0.11235) and b0 = 0.00
 import control as ct
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 import magrobust as mr
 
@@ -59,3 +60,26 @@ def test_controller_matches_printed_k(design):
     w = np.logspace(-4, 2, 50)
     relative = np.abs(design.K(1j * w) - paper(1j * w)) / np.abs(paper(1j * w))
     assert np.max(relative) < 0.05
+
+
+def test_printed_k_attains_the_printed_gamma_near_the_chosen_b0():
+    # The paper prints K(s) and γ = 0.9986310 but not b0.  In our Fig. 1 interconnection the
+    # printed K's μ peak crosses the printed γ at b0 = 0.00577, 4 % from the b0 = 0.006 that
+    # was chosen from magrobust's own D-K iteration alone (designs/chen2009_mu.yaml).
+    paper = ct.ss(
+        ct.zpk([-5, -0.4, -0.02247, -9.971e-4], [-4.989, -0.577, -0.3081, -0.1, -0.02001], -7.9542)
+    )
+    w = np.logspace(-4, 2, 300)
+
+    def mu_peak(b0):
+        plant = mr.chen2009_plant(A0, A1, b0)
+        response = plant.system.lft(paper, 1, 1)(1j * w)
+        return float(np.max(mr.mussv(np.moveaxis(response, -1, 0), plant.blocks).upper))
+
+    assert mu_peak(0.004) < 0.9986310 < mu_peak(B0)
+    b0_paper = brentq(lambda b0: mu_peak(b0) - 0.9986310, 0.004, B0, xtol=1e-7)
+    assert b0_paper == pytest.approx(B0, rel=0.05)
+    # Consequence for Table I: the loop gain |G K| stays below 0.18 at every frequency, so the
+    # printed K changes the quasi-PD loop (K = 0) by at most |1/(1 − 0.18)| − 1 ≈ 22 %.
+    loop_gain = ct.tf([b0_paper], [1.0, A1, A0]) * paper
+    assert np.max(np.abs(loop_gain(1j * np.logspace(-5, 3, 2000)))) < 0.18

@@ -14,6 +14,10 @@ from scipy.optimize import brentq
 import magrobust as mr
 
 A0, A1, B0 = 0.11235, 5.02247, 0.006
+#: The printed K(s), Chen et al. (2009) §V.A.
+PRINTED_K = ct.zpk(
+    [-5, -0.4, -0.02247, -9.971e-4], [-4.989, -0.577, -0.3081, -0.1, -0.02001], -7.9542
+)
 
 
 @pytest.fixture(scope="module")
@@ -54,9 +58,7 @@ def test_controller_shares_the_printed_order_and_weight_roots(design):
     strict=True,
 )
 def test_controller_matches_printed_k(design):
-    paper = ct.zpk(
-        [-5, -0.4, -0.02247, -9.971e-4], [-4.989, -0.577, -0.3081, -0.1, -0.02001], -7.9542
-    )
+    paper = PRINTED_K
     w = np.logspace(-4, 2, 50)
     relative = np.abs(design.K(1j * w) - paper(1j * w)) / np.abs(paper(1j * w))
     assert np.max(relative) < 0.05
@@ -66,9 +68,7 @@ def test_printed_k_attains_the_printed_gamma_near_the_chosen_b0():
     # The paper prints K(s) and γ = 0.9986310 but not b0.  In our Fig. 1 interconnection the
     # printed K's μ peak crosses the printed γ at b0 = 0.00577, 4 % from the b0 = 0.006 that
     # was chosen from magrobust's own D-K iteration alone (designs/chen2009_mu.yaml).
-    paper = ct.ss(
-        ct.zpk([-5, -0.4, -0.02247, -9.971e-4], [-4.989, -0.577, -0.3081, -0.1, -0.02001], -7.9542)
-    )
+    paper = ct.ss(PRINTED_K)
     w = np.logspace(-4, 2, 300)
 
     def mu_peak(b0):

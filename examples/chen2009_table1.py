@@ -73,10 +73,11 @@ import control
 import numpy as np
 
 from magrobust.lti.discretize import c2d
+from magrobust.pipeline.paper import CHEN2009_TABLE1
 from magrobust.sim.attitude.rigid_body import CHEN2009_INERTIA_KG_M2
 from magrobust.sim.campaign import CampaignCase, run_campaign
 from magrobust.sim.fsw.feedback_linearization import FeedbackLinearizationModel
-from magrobust.sim.fsw.lti_controller import MuController
+from magrobust.sim.fsw.lti_controller import CHEN2009_K_S_ZPK, MuController
 from magrobust.sim.fsw.pd import ClassicalPDController
 from magrobust.sim.fsw.quasi_pd import CHEN2009_TRANSFORM, QuasiPDController
 from magrobust.sim.fsw.sequence import RecoverySequence
@@ -84,34 +85,24 @@ from magrobust.sim.result import EULER_BOX_DEG
 from magrobust.sim.scenario import InitialState, StormProfile, chen2009_storm_scenario
 from magrobust.sim.spacecraft import Spacecraft
 
-#: Chen, Jing & Li (2009), Table I: recovery time (s), energy (A² m² s), terminal errors.
+TABLE_I_KEYS = (
+    "recovery_time_s",
+    "energy",
+    "terminal_attitude_error_deg",
+    "terminal_rate_error_deg_s",
+)
+
+#: Chen, Jing & Li (2009), Table I (:data:`magrobust.pipeline.paper.CHEN2009_TABLE1`) by
+#: controller: recovery time (s), energy (A² m² s), terminal errors (°, °/s).
 PAPER_TABLE_I = {
-    "classical PD": {
-        "recovery_time_s": 2.867e4,
-        "energy": 1.140e6,
-        "terminal_attitude_error_deg": (19.93, 16.02, -13.94),
-        "terminal_rate_error_deg_s": (0.009, 0.016, -0.015),
-    },
-    "quasi-PD": {
-        "recovery_time_s": 1.940e4,
-        "energy": 7.915e5,
-        "terminal_attitude_error_deg": (-3.85, -19.99, 1.49),
-        "terminal_rate_error_deg_s": (0.013, 0.015, 0.006),
-    },
-    "mu-synthesis": {
-        "recovery_time_s": 1.366e4,
-        "energy": 5.743e5,
-        "terminal_attitude_error_deg": (-3.36, -19.98, -2.20),
-        "terminal_rate_error_deg_s": (-0.005, 0.020, 0.005),
-    },
+    label: dict(zip(TABLE_I_KEYS, CHEN2009_TABLE1[method], strict=True))
+    for label, method in (
+        ("classical PD", "pd"),
+        ("quasi-PD", "quasi_pd"),
+        ("mu-synthesis", "musyn"),
+    )
 }
 
-#: The printed continuous μ controller, Chen, Jing & Li (2009) §V.A.
-PAPER_K_S = {
-    "zeros": (-5.0, -0.4, -0.02247, -9.971e-4),
-    "poles": (-4.989, -0.577, -0.3081, -0.1, -0.02001),
-    "gain": -7.9542,
-}
 #: Label of magrobust's own μ controller (``--own-mu``), and the Table I row it is set beside.
 OWN_MU_LABEL = "mu (magrobust)"
 PAPER_ROW = {OWN_MU_LABEL: "mu-synthesis"}
@@ -128,9 +119,9 @@ def scaled_mu_design(sigma: float = SIGMA, control_period_s: float = CONTROL_PER
 
     Returns ``{"K": discrete StateSpace, "a0", "a1", "b0", "zeta", "omega_n_rad_s"}``.
     """
-    zeros = [sigma * z for z in PAPER_K_S["zeros"]]
-    poles = [sigma * p for p in PAPER_K_S["poles"]]
-    K_s = control.ss(control.zpk(zeros, poles, PAPER_K_S["gain"] * sigma))
+    zeros = [sigma * z for z in CHEN2009_K_S_ZPK["zeros"]]
+    poles = [sigma * p for p in CHEN2009_K_S_ZPK["poles"]]
+    K_s = control.ss(control.zpk(zeros, poles, CHEN2009_K_S_ZPK["gain"] * sigma))
     scales = (sigma**2, sigma, sigma**2)
     a0, a1, b0 = (c * s for c, s in zip(CHEN2009_TRANSFORM, scales, strict=True))
     omega_n = math.sqrt(a0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from magrobust.pipeline.design_run import DesignRun, PaperValue
+from magrobust.sim.fsw.lti_controller import CHEN2009_K_S_ZPK, CHEN2009_K_Z_ZPK
 from magrobust.sim.result import EULER_BOX_DEG
 
 __all__ = ["CHEN2009_TABLE1", "MADHANA_MOHAN2023_TABLE4", "paper_comparison"]
@@ -44,9 +45,15 @@ def paper_comparison(run: DesignRun) -> tuple[PaperValue, ...]:
             order = None if K is None else int(K.nstates)
             rows += [
                 PaperValue("γ (certified μ)", run.synthesis.gamma, 0.9986310, "", source),
-                PaperValue("K(s) order", order, 5, "", source),
-                PaperValue("K(s) gain", _gain(run.controller_continuous), -7.9542, "", source),
-                PaperValue("K(z) gain", _gain(run.controller_discrete), -0.77307, "", source),
+                PaperValue("K(s) order", order, len(CHEN2009_K_S_ZPK["poles"]), "", source),
+                PaperValue("K(s) gain", _gain(K), CHEN2009_K_S_ZPK["gain"], "", source),
+                PaperValue(
+                    "K(z) gain",
+                    _gain(run.controller_discrete),
+                    CHEN2009_K_Z_ZPK["gain"],
+                    "",
+                    source,
+                ),
             ]
         recovery, energy, attitude, rate = CHEN2009_TABLE1[method]
         simulation = _first_simulation(run)

@@ -28,10 +28,10 @@ errors reach 1e-8 of the output.  For the same reason :func:`chen2009_paper_cont
 the printed ``K(z)`` as a cascade of its first-order factors, so its poles and zeros are
 represented exactly rather than through the expanded polynomials.
 
-The paper prints ``K(z)`` (:data:`CHEN2009_K_Z_ZPK`, :func:`chen2009_paper_controller`) but
-not ``a0, a1, b0``; the defaults are :data:`~magrobust.sim.fsw.quasi_pd.CHEN2009_TRANSFORM`,
-those of designs/chen2009_mu.yaml, with which magrobust's own D-K iteration reproduces the
-paper's controller structure.
+The paper prints ``K(s)`` (:data:`CHEN2009_K_S_ZPK`) and ``K(z)`` (:data:`CHEN2009_K_Z_ZPK`,
+:func:`chen2009_paper_controller`) but not ``a0, a1, b0``; the defaults are
+:data:`~magrobust.sim.fsw.quasi_pd.CHEN2009_TRANSFORM`, those of designs/chen2009_mu.yaml,
+with which magrobust's own D-K iteration reproduces the paper's controller structure.
 """
 
 from __future__ import annotations
@@ -51,11 +51,19 @@ from magrobust.sim.fsw.interface import Command, Measurements
 from magrobust.sim.fsw.quasi_pd import CHEN2009_TRANSFORM
 
 __all__ = [
+    "CHEN2009_K_S_ZPK",
     "CHEN2009_K_Z_ZPK",
     "MuController",
     "chen2009_paper_controller",
     "discrete_siso_matrices",
 ]
+
+#: The continuous μ controller printed in Chen, Jing & Li (2009), §V.A.
+CHEN2009_K_S_ZPK = {
+    "zeros": (-5.0, -0.4, -0.02247, -9.971e-4),
+    "poles": (-4.989, -0.577, -0.3081, -0.1, -0.02001),
+    "gain": -7.9542,
+}
 
 #: The discrete μ controller printed in Chen, Jing & Li (2009), §V.A (Ts = 0.1 s).
 CHEN2009_K_Z_ZPK = {

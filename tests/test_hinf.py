@@ -6,7 +6,8 @@ import pytest
 
 from magrobust import InfeasibleError, InvalidInputError, PlantAssumptionError
 from magrobust.lti.norms import hinfnorm, is_stable
-from magrobust.synthesis.hinf import _riccati_controller, hinfsyn
+from magrobust.synthesis.hinf import hinfsyn
+from magrobust.synthesis.hinf_riccati import riccati_controller
 
 
 def skogestad_example_2_11_plant():
@@ -29,8 +30,11 @@ def test_skogestad_example_2_11_gamma(example_2_11):
     result = hinfsyn(example_2_11, 1, 1, backoff=0.0)
     assert result.gamma == pytest.approx(1.37, abs=5e-3)
     lower, upper = result.gamma_bounds
-    assert lower <= result.gamma <= upper * (1 + 1e-9)
-    assert upper <= lower * (1 + 1e-3)
+    assert upper <= result.gamma * (1 + 1e-9)
+    # The lower bound is proved (Farkas certificate of the projected LMIs), so it lies below
+    # the printed optimum (1.37 to 3 digits); the proof steps are 0.3 % / 1 % / 3 % apart.
+    assert 0.97 * 1.365 <= lower <= 1.375
+    assert "certified infeasible" in result.lower_bound_proof
 
 
 def test_python_control_hinfsyn_case():
@@ -84,7 +88,7 @@ def test_slicot_sb10fd_documentation_example():
         ]
     )
     P = ct.ss(A, B, C, D)
-    candidate = _riccati_controller(P, 2, 2, 15.0)
+    candidate = riccati_controller(P, 2, 2, 15.0)
     assert candidate is not None
     printed_real = [-107.31, -66.556, -38.269, -38.269, -20.089, -6.2557, -6.2557]
     printed_real += [-3.2405, -3.2405, -1.7178, -4.1466, -7.6437]
@@ -127,7 +131,7 @@ def test_lmi_and_riccati_agree(seed):
     # Independent cross-check: LMI optimum (Clarabel) vs Riccati bisection (SLICOT SB10FD).
     P = random_regular_plant(np.random.default_rng(100 + seed))
     riccati = hinfsyn(P, 1, 1, method="riccati", backoff=0.0, cross_check=True)
-    lmi_optimum = hinfsyn(P, 1, 1, method="lmi").gamma_bounds[0]
+    lmi_optimum = hinfsyn(P, 1, 1, method="lmi").lmi_optimum
     assert lmi_optimum == pytest.approx(riccati.gamma_bounds[1], rel=5e-3)
     assert riccati.cross_check_gamma == pytest.approx(riccati.gamma, rel=5e-2)
 
@@ -138,8 +142,8 @@ def test_lmi_handles_singular_problem():
     P = ct.ss(-1, [[1, 1]], [[1], [1]], [[0, 0], [1, 0]])
     with pytest.raises(PlantAssumptionError, match="D12 is not of full column rank"):
         hinfsyn(P, 1, 1, method="riccati")
-    result = hinfsyn(P, 1, 1)  # auto → lmi
-    assert result.method == "lmi"
+    result = hinfsyn(P, 1, 1)  # auto → ε-regularized Riccati (and the LMI, n ≤ 12)
+    assert result.method == "regularized"
     assert is_stable(result.closed_loop)
     assert result.gamma < 1.0  # open loop (K = 0) has ‖1/(s+1)‖∞ = 1
 
@@ -149,13 +153,12 @@ def test_default_back_off_costs_one_percent_on_example_2_11(example_2_11):
     # filter Riccati solution is zero and SB10FD reports its condition estimate as exactly 0.
     # That is not ill-conditioning: the default 1 % back-off must be accepted at once (it
     # used to double to 8 %, γ 1.46).
-    from magrobust.synthesis import hinf
+    from magrobust.synthesis import hinf_riccati
 
     optimal = hinfsyn(example_2_11, 1, 1, backoff=0.0)
     upper = optimal.gamma_bounds[1]
-    balanced = hinf._balanced(ct.ss(example_2_11))
-    assert list(hinf._zero_riccati_solutions(balanced, 1, 1)) == [False, True]
-    assert _riccati_controller(balanced, 1, 1, upper * 1.01).rcond[3] == 0.0
+    balanced = hinf_riccati.balanced(ct.ss(example_2_11))
+    assert list(hinf_riccati.zero_riccati_solutions(balanced, 1, 1)) == [False, True]
     result = hinfsyn(example_2_11, 1, 1)
     assert result.gamma_synthesis == pytest.approx(upper * 1.01, rel=1e-12)
     assert optimal.gamma <= result.gamma <= result.gamma_synthesis * (1 + 1e-7)
@@ -164,19 +167,19 @@ def test_default_back_off_costs_one_percent_on_example_2_11(example_2_11):
 
 def _failing_back_off(monkeypatch, upper, fail_all_levels):
     """Make SB10FD fail verification at the back-off levels upper·(1 + 0.01·2^k)."""
-    from magrobust.synthesis import hinf
+    from magrobust.synthesis import hinf_riccati
 
-    real, failed = hinf._riccati_controller, []
+    real, failed = hinf_riccati.riccati_controller, []
     levels = [upper * (1 + 0.01 * 2**k) for k in range(8)]
 
-    def controller(P, nmeas, ncon, gamma):
+    def controller(P, nmeas, ncon, gamma, true_plant=None):
         if any(gamma == pytest.approx(level, rel=1e-12) for level in levels):
             if fail_all_levels or not failed:
                 failed.append(gamma)
                 return None
-        return real(P, nmeas, ncon, gamma)
+        return real(P, nmeas, ncon, gamma, true_plant)
 
-    monkeypatch.setattr(hinf, "_riccati_controller", controller)
+    monkeypatch.setattr(hinf_riccati, "riccati_controller", controller)
     return failed
 
 
@@ -199,10 +202,10 @@ def test_a_back_off_that_never_verifies_stops_at_ten_percent(example_2_11, monke
     # Every back-off level fails and the bisection's controller counts as ill-conditioned:
     # the search must still end, at the first level ≥ 10 % (1, 2, 4, 8, 16 %), and return
     # the verified bisection controller (it used to double forever).
-    from magrobust.synthesis import hinf
+    from magrobust.synthesis import hinf_riccati
 
     optimal = hinfsyn(example_2_11, 1, 1, backoff=0.0)
-    monkeypatch.setattr(hinf, "_is_well_conditioned", lambda *args: False)
+    monkeypatch.setattr(hinf_riccati, "is_well_conditioned", lambda *args: False)
     failed = _failing_back_off(monkeypatch, optimal.gamma_bounds[1], fail_all_levels=True)
     result = hinfsyn(example_2_11, 1, 1, backoff=0.01)
     assert len(failed) == 5

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import slycot
 
 from magrobust.errors import InvalidInputError
 
@@ -142,14 +143,35 @@ def _axis_floor(A: np.ndarray) -> float:
     return 100.0 * np.finfo(float).eps * float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
+def _balanced_pair(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A diagonal similarity that balances [A B] (SLICOT TB01ID); PBH ranks are invariant.
+
+    Without it, a plant with entries from 1e-7 to 3e5 (COMPleib PAS) shows a singular value
+    of [A, B] at 1.5e-12 of its norm, which a relative rank test takes for zero.
+    """
+    n, m = B.shape
+    if n == 0 or m == 0:
+        return A, B
+    _, Ab, Bb, _, _ = slycot.tb01id(n, m, 1, 0.0, A.copy(), B.copy(), np.zeros((1, n)), job="B")
+    return Ab, Bb
+
+
 def _unstable_modes_uncontrollable(A: np.ndarray, B: np.ndarray) -> list[complex]:
-    """Eigenvalues λ with Re λ ≥ 0 at which rank [A − λI, B] < n (PBH test)."""
+    """Eigenvalues λ with Re λ ≥ 0 (up to rounding) at which rank [A − λI, B] < n (PBH test).
+
+    Only eigenvalues whose real part is non-negative up to rounding count as unstable or
+    marginal: a lightly damped mode (COMPleib EB5: −4e-5 ± 400j, damping 1e-7) is stable,
+    and a stabilizing controller may leave it where it is.
+    """
     n = A.shape[0]
-    scale = np.linalg.norm(np.hstack([A, B]), 1) if n else 1.0
+    if n == 0:
+        return []
+    A, B = _balanced_pair(A, B)
+    scale = np.linalg.norm(np.hstack([A, B]), 1)
     bad = []
     floor = _axis_floor(A)
-    for lam in np.linalg.eigvals(A) if n else []:
-        if lam.real >= -(_AXIS_RTOL * abs(lam) + floor):
+    for lam in np.linalg.eigvals(A):
+        if lam.real >= -floor:
             if _rank(np.hstack([A - lam * np.eye(n), B]), scale) < n:
                 bad.append(complex(lam))
     return bad

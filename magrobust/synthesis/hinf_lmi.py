@@ -21,14 +21,16 @@ that can be reconstructed accurately. D22 ≠ 0 is handled by loop shifting.
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 
 import control
 import cvxpy as cp
 import numpy as np
 
 from magrobust.errors import SolverError
-from magrobust.lti.assumptions import HinfAssumptions, PlantPartition
-from magrobust.lti.norms import hinfnorm, is_stable
+from magrobust.lti.assumptions import PlantPartition
+from magrobust.synthesis.hinf_result import VerifiedController, verify
+from magrobust.synthesis.hinf_riccati import balanced
 
 _STRICT = 1e-8  # margin that turns the strict LMIs into non-strict ones
 
@@ -99,29 +101,45 @@ def _reconstruct(part: PlantPartition, X, Y, Ah, Bh, Ch, Dh):
     return Ak, Bk, Ck, Dk
 
 
+@dataclass(frozen=True)
+class LmiOutcome:
+    """The verified LMI controller, the LMI's optimal γ (solver output) and the SDPs solved."""
+
+    best: VerifiedController
+    optimum: float
+    count: int
+
+
 def _controller_at_level(P, part, constraints, variables, level, nmeas, ncon):
-    """Solve the LMI feasibility problem at γ = level; return a verified controller or None."""
+    """Solve the LMI feasibility problem at γ = level; a verified controller or None."""
     X, Y, Ah, Bh, Ch, Dh, gamma = variables
     try:
         _solve(cp.Problem(cp.Minimize(0), [*constraints, gamma <= level]), "feasibility")
     except SolverError:
         return None
-    Ak, Bk, Ck, Dk = _reconstruct(part, X.value, Y.value, Ah.value, Bh.value, Ch.value, Dh.value)
+    with np.errstate(all="ignore"):
+        try:
+            Ak, Bk, Ck, Dk = _reconstruct(
+                part, X.value, Y.value, Ah.value, Bh.value, Ch.value, Dh.value
+            )
+        except np.linalg.LinAlgError:
+            return None
+    if not all(np.all(np.isfinite(M)) for M in (Ak, Bk, Ck, Dk)):
+        return None
     K0 = control.ss(Ak, Bk, Ck, Dk)
     # Loop shifting: the LMI was solved for D22 = 0; K = K0 (I + D22 K0)⁻¹ for the true D22.
     D22 = part.D22
     K = K0.feedback(control.ss([], [], [], D22), sign=-1) if np.any(D22) else K0
-    closed_loop = P.lft(K, nu=ncon, ny=nmeas)
-    if not is_stable(closed_loop) or not hinfnorm(closed_loop).value <= level * (1 + 1e-6):
+    candidate = verify(P, K, nmeas, ncon, level)
+    if candidate is None or not candidate.gamma <= level * (1 + 1e-6):
         return None
-    return K
+    return candidate
 
 
-def hinfsyn_lmi(P, nmeas: int, ncon: int, *, backoff: float, assumptions: HinfAssumptions):
-    """LMI H∞ synthesis; see :func:`magrobust.synthesis.hinf.hinfsyn` (``method="lmi"``)."""
-    from magrobust.synthesis.hinf import HinfResult
-
-    part = PlantPartition.from_statespace(P, nmeas, ncon)
+def lmi_synthesis(P, nmeas: int, ncon: int, *, backoff: float) -> LmiOutcome:
+    """LMI H∞ synthesis; see :func:`magrobust.hinfsyn` (``method="lmi"``)."""
+    Pb = balanced(P)
+    part = PlantPartition.from_statespace(Pb, nmeas, ncon)
     n = P.nstates
     variables, constraints = _problem(part, n)
     gamma = variables[-1]
@@ -131,28 +149,16 @@ def hinfsyn_lmi(P, nmeas: int, ncon: int, *, backoff: float, assumptions: HinfAs
     # solve a little above it lands near the analytic centre, which reconstructs well.
     # Badly scaled problems may need more room: the level is raised until it works.
     factor = max(backoff, 1e-3)
+    count = 1
     for _ in range(8):
         level = gamma_opt * (1.0 + factor)
-        K = _controller_at_level(P, part, constraints, variables, level, nmeas, ncon)
-        if K is not None:
-            break
+        candidate = _controller_at_level(P, part, constraints, variables, level, nmeas, ncon)
+        count += 1
+        if candidate is not None:
+            return LmiOutcome(candidate, gamma_opt, count)
         factor *= 2.0
-    else:
-        raise SolverError(
-            f"the H∞ LMI gave γ_opt ≈ {gamma_opt:.6g} but no controller could be reconstructed "
-            f"up to γ = {level:.6g} (ill-conditioned SDP); rescale the plant or use "
-            "method='riccati'"
-        )
-    closed_loop = P.lft(K, nu=ncon, ny=nmeas)
-    norm = hinfnorm(closed_loop)
-    return HinfResult(
-        K=K,
-        gamma=norm.value,
-        closed_loop=closed_loop,
-        peak_frequency_rad_s=norm.peak_frequency_rad_s,
-        gamma_synthesis=level,
-        gamma_bounds=(gamma_opt, level),  # SDP optimum, to the solver's accuracy
-        method="lmi",
-        iterations=2,
-        assumptions=assumptions,
+    raise SolverError(
+        f"the H∞ LMI gave γ_opt ≈ {gamma_opt:.6g} but no controller could be reconstructed "
+        f"up to γ = {level:.6g} (ill-conditioned SDP); rescale the plant or use "
+        "method='regularized'"
     )

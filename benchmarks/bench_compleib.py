@@ -1,7 +1,7 @@
 """COMPleib benchmark of hinfsyn beside python-control's hinfsyn and the LMI optimum.
 
 Run:  PYTHONPATH=. python benchmarks/bench_compleib.py [--data FILE] [--names AC1 NN3 ...]
-      [--max-states 60] [--timeout 120] [--no-reference]
+      [--max-states 60] [--no-reference]
 
 ``--data`` defaults to ``$MAGROBUST_COMPLEIB`` or the repository copy
 ``tests/data/compleib/compleib_v1.1_nx60.json`` (111 plants, nx ≤ 60).  For each plant it
@@ -9,13 +9,12 @@ prints: states, magrobust's γ (the verified closed-loop norm), its proved lower
 reference γ (python-control 0.10 ``hinfsyn``, SLICOT SB10AD, regular plants only, its
 closed loop's norm recomputed), the LMI optimum (projected Gahinet–Apkarian LMIs, Clarabel,
 an optimizer output) where it is solved, the ratio of our γ to the best reference,
-wall time and status.  Each plant runs in its own process, killed after ``--timeout``.
+wall time of magrobust's hinfsyn and status.
 """
 
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
 import os
 import time
 import warnings
@@ -27,12 +26,11 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO / "tests" / "data" / "compleib" / "compleib_v1.1_nx60.json"
 
 
-def _run_one(path, name, reference, queue):
-    warnings.simplefilter("ignore")
+def _run_one(path, name, reference, rows):
     import control
 
     from magrobust import hinfnorm, hinfsyn
-    from magrobust.lti.assumptions import PlantPartition
+    from magrobust.lti.assumptions import PlantPartition, check_hinf_assumptions
     from magrobust.synthesis.hinf_compleib import load_compleib
     from magrobust.synthesis.hinf_lmi_bound import lmi_optimum
     from magrobust.synthesis.hinf_riccati import balanced
@@ -53,7 +51,9 @@ def _run_one(path, name, reference, queue):
         row["error"] = str(exc)[:160]
     row["time_s"] = time.perf_counter() - t0
     if reference:
-        try:
+        try:  # SB10AD needs a regular plant (on singular ones it can run for minutes)
+            if not check_hinf_assumptions(plant.P, plant.nmeas, plant.ncon).regular:
+                raise ValueError("singular plant")
             K, *_ = control.hinfsyn(plant.P, plant.nmeas, plant.ncon)
             row["ct_gamma"] = hinfnorm(plant.P.lft(K, nu=plant.ncon, ny=plant.nmeas)).value
         except Exception:
@@ -63,20 +63,13 @@ def _run_one(path, name, reference, queue):
             row["lmi_opt"] = lmi_optimum(part)
         except Exception:
             row["lmi_opt"] = np.nan
-    queue.put(row)
+    rows.append(row)
 
 
-def run(path, name, reference, timeout):
-    queue = mp.Queue()
-    process = mp.Process(target=_run_one, args=(path, name, reference, queue))
-    t0 = time.perf_counter()
-    process.start()
-    process.join(timeout)
-    if process.is_alive():
-        process.terminate()
-        process.join()
-        return {"name": name, "status": "timeout", "time_s": time.perf_counter() - t0}
-    return queue.get() if not queue.empty() else {"name": name, "status": "crashed"}
+def run(path, name, reference):
+    rows = []
+    _run_one(path, name, reference, rows)
+    return rows[0]
 
 
 def main():
@@ -84,9 +77,9 @@ def main():
     parser.add_argument("--data", default=os.environ.get("MAGROBUST_COMPLEIB", DEFAULT_DATA))
     parser.add_argument("--names", nargs="*")
     parser.add_argument("--max-states", type=int, default=60)
-    parser.add_argument("--timeout", type=float, default=120.0)
     parser.add_argument("--no-reference", action="store_true")
     args = parser.parse_args()
+    warnings.simplefilter("ignore")
     from magrobust.synthesis.hinf_compleib import load_compleib
 
     plants = load_compleib(args.data, args.names)
@@ -99,7 +92,7 @@ def main():
     print(header, flush=True)
     rows = []
     for name in names:
-        row = run(args.data, name, not args.no_reference, args.timeout)
+        row = run(args.data, name, not args.no_reference)
         rows.append(row)
         refs = [row.get(k, np.nan) for k in ("ct_gamma", "lmi_opt")]
         refs = [r for r in refs if np.isfinite(r)]

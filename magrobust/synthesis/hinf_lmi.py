@@ -20,6 +20,7 @@ that can be reconstructed accurately. D22 ≠ 0 is handled by loop shifting.
 
 from __future__ import annotations
 
+import functools
 import warnings
 from dataclasses import dataclass
 
@@ -29,6 +30,7 @@ import numpy as np
 
 from magrobust.errors import SolverError
 from magrobust.lti.assumptions import PlantPartition
+from magrobust.synthesis.hinf_lmi_bound import lmi_optimum
 from magrobust.synthesis.hinf_result import VerifiedController, verify
 from magrobust.synthesis.hinf_riccati import balanced
 
@@ -39,11 +41,46 @@ def _sym(M):
     return (M + M.T) / 2
 
 
-def _problem(part: PlantPartition, n: int):
-    """Return cvxpy variables and the H∞ LMI constraint list (γ is a variable)."""
-    A, B1, B2, C1, C2 = part.A, part.B1, part.B2, part.C1, part.C2
-    D11, D12, D21 = part.D11, part.D12, part.D21
-    m1, m2, p1, p2 = B1.shape[1], B2.shape[1], C1.shape[0], C2.shape[0]
+_DATA = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21")
+
+
+@dataclass(frozen=True)
+class _Template:
+    """The LMI for one set of channel sizes, with the plant's data as cvxpy parameters.
+
+    The products B2 D̂ C2, B2 D̂ D21, D12 D̂ C2 and D12 D̂ D21 have data on both sides of a
+    variable, which cvxpy's parameter rules (DPP) forbid; they enter as Kronecker products
+    acting on vec(D̂).  cvxpy then compiles each template once, and a new plant of the same
+    sizes costs only the solve.
+    """
+
+    data: dict
+    products: dict
+    variables: tuple
+    minimize: cp.Problem
+    feasibility: cp.Problem
+    level: cp.Parameter
+
+
+def _product(kron, vec_Dh, rows, cols):
+    return cp.reshape(kron @ vec_Dh, (rows, cols), order="F")
+
+
+@functools.lru_cache(maxsize=16)
+def _template(n: int, m1: int, m2: int, p1: int, p2: int) -> _Template:
+    shapes = {
+        "A": (n, n), "B1": (n, m1), "B2": (n, m2), "C1": (p1, n), "C2": (p2, n),
+        "D11": (p1, m1), "D12": (p1, m2), "D21": (p2, m1),
+    }  # fmt: skip
+    data = {name: cp.Parameter(shape) for name, shape in shapes.items()}
+    products = {
+        "B2DhC2": cp.Parameter((n * n, m2 * p2)),
+        "B2DhD21": cp.Parameter((n * m1, m2 * p2)),
+        "D12DhC2": cp.Parameter((p1 * n, m2 * p2)),
+        "D12DhD21": cp.Parameter((p1 * m1, m2 * p2)),
+    }
+    A, B1, B2, C1, C2 = (data[k] for k in ("A", "B1", "B2", "C1", "C2"))
+    D11, D12, D21 = data["D11"], data["D12"], data["D21"]
     X = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((n, n), symmetric=True)
     Ah = cp.Variable((n, n))
@@ -51,14 +88,15 @@ def _problem(part: PlantPartition, n: int):
     Ch = cp.Variable((m2, n))
     Dh = cp.Variable((m2, p2))
     gamma = cp.Variable(nonneg=True)
+    vec_Dh = cp.vec(Dh, order="F")
     M11 = A @ Y + B2 @ Ch
     M22 = X @ A + Bh @ C2
-    M21 = Ah + (A + B2 @ Dh @ C2).T
-    M31 = (B1 + B2 @ Dh @ D21).T
+    M21 = Ah + (A + _product(products["B2DhC2"], vec_Dh, n, n)).T
+    M31 = (B1 + _product(products["B2DhD21"], vec_Dh, n, m1)).T
     M32 = (X @ B1 + Bh @ D21).T
     M41 = C1 @ Y + D12 @ Ch
-    M42 = C1 + D12 @ Dh @ C2
-    M43 = D11 + D12 @ Dh @ D21
+    M42 = C1 + _product(products["D12DhC2"], vec_Dh, p1, n)
+    M43 = D11 + _product(products["D12DhD21"], vec_Dh, p1, m1)
     lmi = cp.bmat(
         [
             [M11 + M11.T, M21.T, M31.T, M41.T],
@@ -73,7 +111,33 @@ def _problem(part: PlantPartition, n: int):
         _sym(lmi) << -_STRICT * np.eye(size),
         _sym(coupling) >> _STRICT * np.eye(2 * n),
     ]
-    return (X, Y, Ah, Bh, Ch, Dh, gamma), constraints
+    level = cp.Parameter(nonneg=True)
+    return _Template(
+        data,
+        products,
+        (X, Y, Ah, Bh, Ch, Dh, gamma),
+        cp.Problem(cp.Minimize(gamma), constraints),
+        cp.Problem(cp.Minimize(0), [*constraints, gamma <= level]),
+        level,
+    )
+
+
+def _problem(part: PlantPartition) -> _Template:
+    """The cached template for the plant's sizes, loaded with its data."""
+    n, m1, m2 = part.A.shape[0], part.B1.shape[1], part.B2.shape[1]
+    p1, p2 = part.C1.shape[0], part.C2.shape[0]
+    template = _template(n, m1, m2, p1, p2)
+    for name in _DATA:
+        template.data[name].value = getattr(part, name)
+    kron = {
+        "B2DhC2": (part.C2.T, part.B2),
+        "B2DhD21": (part.D21.T, part.B2),
+        "D12DhC2": (part.C2.T, part.D12),
+        "D12DhD21": (part.D21.T, part.D12),
+    }
+    for name, (left, right) in kron.items():
+        template.products[name].value = np.kron(left, right)
+    return template
 
 
 def _solve(problem: cp.Problem, stage: str) -> None:
@@ -88,10 +152,17 @@ def _solve(problem: cp.Problem, stage: str) -> None:
 
 
 def _reconstruct(part: PlantPartition, X, Y, Ah, Bh, Ch, Dh):
-    """Controller (Ak, Bk, Ck, Dk) from the LMI variables, with M = I and N = I − XY."""
+    """Controller (Ak, Bk, Ck, Dk) from the LMI variables, with N Mᵀ = I − XY.
+
+    The factors split the singular values of I − XY evenly (N = U Σ^½, M = V Σ^½), which
+    keeps the controller's realization as well conditioned as I − XY allows; M = I puts
+    all of its ill-conditioning into N⁻¹ (closed loops with condition numbers 1e13).
+    """
     n = X.shape[0]
-    M = np.eye(n)
-    N = np.eye(n) - X @ Y  # from P P⁻¹ = I with P = [X N; Nᵀ •], P⁻¹ = [Y M; Mᵀ •]
+    # From P P⁻¹ = I with P = [X N; Nᵀ •], P⁻¹ = [Y M; Mᵀ •].
+    U, sigma, Vt = np.linalg.svd(np.eye(n) - X @ Y)
+    N = U * np.sqrt(sigma)
+    M = Vt.T * np.sqrt(sigma)
     A, B2, C2 = part.A, part.B2, part.C2
     Dk = Dh
     Bk = np.linalg.solve(N, Bh - X @ B2 @ Dk)
@@ -110,11 +181,12 @@ class LmiOutcome:
     count: int
 
 
-def _controller_at_level(P, part, constraints, variables, level, nmeas, ncon):
+def _controller_at_level(P, part, template, level, nmeas, ncon):
     """Solve the LMI feasibility problem at γ = level; a verified controller or None."""
-    X, Y, Ah, Bh, Ch, Dh, gamma = variables
+    X, Y, Ah, Bh, Ch, Dh, _ = template.variables
+    template.level.value = level
     try:
-        _solve(cp.Problem(cp.Minimize(0), [*constraints, gamma <= level]), "feasibility")
+        _solve(template.feasibility, "feasibility")
     except SolverError:
         return None
     with np.errstate(all="ignore"):
@@ -140,11 +212,13 @@ def lmi_synthesis(P, nmeas: int, ncon: int, *, backoff: float) -> LmiOutcome:
     """LMI H∞ synthesis; see :func:`magrobust.hinfsyn` (``method="lmi"``)."""
     Pb = balanced(P)
     part = PlantPartition.from_statespace(Pb, nmeas, ncon)
-    n = P.nstates
-    variables, constraints = _problem(part, n)
-    gamma = variables[-1]
-    _solve(cp.Problem(cp.Minimize(gamma), constraints), "γ minimization")
-    gamma_opt = float(gamma.value)
+    template = _problem(part)
+    gamma = template.variables[-1]
+    try:
+        _solve(template.minimize, "γ minimization")
+        gamma_opt = float(gamma.value)
+    except SolverError:  # the projected LMIs (R, S only) are smaller and often better posed
+        gamma_opt = lmi_optimum(part)
     # Near γ_opt the feasible set is thin and I − XY nearly singular; a plain feasibility
     # solve a little above it lands near the analytic centre, which reconstructs well.
     # Badly scaled problems may need more room: the level is raised until it works.
@@ -152,7 +226,7 @@ def lmi_synthesis(P, nmeas: int, ncon: int, *, backoff: float) -> LmiOutcome:
     count = 1
     for _ in range(8):
         level = gamma_opt * (1.0 + factor)
-        candidate = _controller_at_level(P, part, constraints, variables, level, nmeas, ncon)
+        candidate = _controller_at_level(P, part, template, level, nmeas, ncon)
         count += 1
         if candidate is not None:
             return LmiOutcome(candidate, gamma_opt, count)

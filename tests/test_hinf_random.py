@@ -1,0 +1,124 @@
+"""Property tests of hinfsyn on seeded random plants: the reported γ is the loop's H∞ norm.
+
+Independent reference for each closed loop: the larger of python-control's
+``norm(sys, "inf")`` (0.10, SLICOT AB13DD on the loop as python-control builds it) and a
+dense frequency sweep of python-control's own frequency response, refined around its peaks
+by a bounded scalar search.  The returned γ must equal that reference to 1e-6 relative, the
+gain at the returned peak frequency must be γ, and the proved lower bound must lie below
+the γ of the returned controller and of python-control's (independent) controller.
+"""
+
+import warnings
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.optimize
+
+from magrobust import hinfsyn
+
+SEED = 20261217
+N_RICCATI = 1000
+N_LMI = 1000
+REL_TOL = 1e-6
+
+
+def random_regular_plants(count, seed):
+    """Plants with 1–4 states, w ∈ ℝ², z ∈ ℝ², u, y scalar; D12, D21 of full rank, D22 = 0."""
+    rng = np.random.default_rng(seed)
+    plants = []
+    for _ in range(count):
+        n = int(rng.integers(1, 5))
+        A = rng.normal(size=(n, n))
+        B = rng.normal(size=(n, 3))
+        C = rng.normal(size=(3, n))
+        D = 0.3 * rng.normal(size=(3, 3))
+        D[2, 2] = 0.0
+        D[0, 2] += 1.0  # D12 = [1 + ·; ·]
+        D[2, 0] += 1.0  # D21 = [1 + ·, ·]
+        plants.append(ct.ss(A, B, C, D))
+    return plants
+
+
+def _gain(sys, omega):
+    if np.isinf(omega).any():  # a peak at infinite frequency is σ̄(D)
+        return np.array([np.linalg.norm(sys.D, 2)])
+    response = sys(1j * np.atleast_1d(omega), squeeze=False)
+    return np.linalg.svd(response.transpose(2, 0, 1), compute_uv=False)[:, 0]
+
+
+def independent_norm(sys):
+    """max(python-control norm, refined dense sweep) of a stable continuous system."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reference = float(ct.norm(sys, "inf"))
+    poles = np.linalg.eigvals(sys.A)
+    grid = np.concatenate([[0.0], np.geomspace(1e-4, 1e4, 2000), np.abs(poles.imag)])
+    grid = np.unique(grid)
+    gains = _gain(sys, grid)
+    best = float(np.max(gains))
+    for k in np.argsort(gains)[-3:]:
+        low = grid[max(k - 1, 0)]
+        high = grid[min(k + 1, grid.size - 1)]
+        if high > low:
+            found = scipy.optimize.minimize_scalar(
+                lambda w: -_gain(sys, w)[0],
+                bounds=(low, high),
+                method="bounded",
+                options={"xatol": 1e-12 * max(high, 1.0)},
+            )
+            best = max(best, -float(found.fun))
+    return max(reference, best)
+
+
+def _check(P, result):
+    problems = []
+    closed_loop = P.lft(result.K, nu=1, ny=1)
+    if not np.all(np.linalg.eigvals(closed_loop.A).real < 0):
+        return ["closed loop unstable"]
+    reference = independent_norm(closed_loop)
+    if abs(result.gamma - reference) > REL_TOL * reference:
+        problems.append(f"γ {result.gamma:.10g} vs independent {reference:.10g}")
+    at_peak = float(_gain(closed_loop, result.peak_frequency_rad_s)[0])
+    if abs(at_peak - result.gamma) > REL_TOL * result.gamma:
+        problems.append(f"σ̄ at the peak {result.peak_frequency_rad_s:.6g} rad/s is {at_peak:.10g}")
+    if result.gamma_bounds[0] > result.gamma:
+        problems.append(f"lower bound {result.gamma_bounds[0]:.10g} above γ")
+    return problems
+
+
+def _run(method, plants):
+    failures = []
+    for index, P in enumerate(plants):
+        result = hinfsyn(P, 1, 1, method=method, prove_lower_bound=False)
+        problems = _check(P, result)
+        if problems:
+            failures.append(f"plant {index} ({P.nstates} states): {'; '.join(problems)}")
+    return failures
+
+
+@pytest.mark.slow
+def test_riccati_gamma_is_the_independently_computed_norm():
+    failures = _run("riccati", random_regular_plants(N_RICCATI, SEED))
+    assert not failures, f"{len(failures)} of {N_RICCATI}: " + " | ".join(failures[:5])
+
+
+@pytest.mark.slow
+def test_lmi_gamma_is_the_independently_computed_norm():
+    failures = _run("lmi", random_regular_plants(N_LMI, SEED + 1))
+    assert not failures, f"{len(failures)} of {N_LMI}: " + " | ".join(failures[:5])
+
+
+@pytest.mark.parametrize("index", range(12))
+def test_proved_lower_bound_lies_below_independent_controllers(index):
+    # python-control's hinfsyn (SLICOT SB10AD) designs an independent controller; no proved
+    # lower bound may exceed the norm it achieves, nor the γ of our own controller.
+    P = random_regular_plants(12, SEED + 2)[index]
+    result = hinfsyn(P, 1, 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        K, *_ = ct.hinfsyn(P, 1, 1)
+    independent = independent_norm(P.lft(K, nu=1, ny=1))
+    assert result.gamma_bounds[0] <= min(result.gamma, independent)
+    assert "certified infeasible" in result.lower_bound_proof or result.gamma_bounds[0] == 0
+    assert not _check(P, result)

@@ -46,6 +46,7 @@ __all__ = ["HinfResult", "hinfsyn", "plant_and_channels"]
 _METHODS = ("auto", "riccati", "regularized", "lmi")
 _LMI_MAX_STATES = 12  # singular "auto" problems also try the (slower) LMI controller up to here
 _GAP_NOTE = 0.01
+_SINGULAR_BACKOFF = 0.002
 
 
 def plant_and_channels(P, nmeas, ncon):
@@ -139,14 +140,14 @@ def hinfsyn(
         # The bisection's last level not achieved is where a proof is most likely to be tight.
         start, upper = outcome.bracket[0] / (1.0 - 1e-4), outcome.bracket[1]
     elif method == "regularized":
-        best, count, start = _singular(P, nmeas, ncon, rel_tol, backoff, part)
-        upper = best.gamma
+        best, count, optimum = _singular(P, nmeas, ncon, rel_tol, backoff, part)
+        start = upper = best.gamma
     else:
         lmi = lmi_synthesis(P, nmeas, ncon, backoff=backoff)
-        best, count, start, optimum = lmi.best, lmi.count, lmi.best.gamma, lmi.optimum
-        upper = best.gamma
-    if optimum is None and not assumptions.regular and P.nstates <= _LMI_MAX_STATES:
-        optimum = _optimum_or_none(part)
+        best, count, optimum = lmi.best, lmi.count, lmi.optimum
+        start = upper = best.gamma
+    if optimum is not None and 0 < optimum < start:
+        start = optimum  # a proof just below the LMI optimum is the tightest one can hope for
     result = _result(P, nmeas, ncon, best, method, count, assumptions, optimum, upper)
     if prove_lower_bound:
         result = _with_lower_bound(result, part, start)
@@ -160,25 +161,31 @@ def hinfsyn(
 
 
 def _singular(P, nmeas, ncon, rel_tol, backoff, part):
-    """Regularized Riccati; on small plants also the LMI controller; the better one."""
+    """Regularized Riccati; on small plants also the LMI optimum, and the LMI controller when
+    the regularized one is more than 1 % above that optimum (or failed)."""
+    best, count, optimum = None, 0, None
     try:
-        outcome = regularized_synthesis(P, nmeas, ncon, rel_tol, backoff)
+        # The regularization keeps the Riccati solutions bounded: start the back-off low.
+        outcome = regularized_synthesis(P, nmeas, ncon, rel_tol, min(backoff, _SINGULAR_BACKOFF))
         best, count = outcome.best, outcome.count
     except SolverError:
         if P.nstates > _LMI_MAX_STATES:
             raise
-        best, count = None, 0
     if P.nstates <= _LMI_MAX_STATES:
-        try:
-            lmi = lmi_synthesis(P, nmeas, ncon, backoff=backoff)
-        except SolverError:
-            if best is None:
-                raise
-        else:
-            count += lmi.count
-            if best is None or lmi.best.gamma < best.gamma:
-                best = lmi.best
-    return best, count, best.gamma
+        optimum = _optimum_or_none(part)
+        count += 1
+        if best is None or optimum is None or best.gamma > (1.0 + _GAP_NOTE) * optimum:
+            try:
+                lmi = lmi_synthesis(P, nmeas, ncon, backoff=backoff)
+            except SolverError:
+                if best is None:
+                    raise
+            else:
+                count += lmi.count
+                optimum = lmi.optimum if optimum is None else optimum
+                if best is None or lmi.best.gamma < best.gamma:
+                    best = lmi.best
+    return best, count, optimum
 
 
 def _optimum_or_none(part):

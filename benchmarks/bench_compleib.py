@@ -1,7 +1,7 @@
 """COMPleib benchmark of hinfsyn beside python-control's hinfsyn and the LMI optimum.
 
 Run:  PYTHONPATH=. python benchmarks/bench_compleib.py [--data FILE] [--names AC1 NN3 ...]
-      [--max-states 60] [--no-reference]
+      [--max-states 60] [--no-reference] [--prove]
 
 ``--data`` defaults to ``$MAGROBUST_COMPLEIB`` or the repository copy
 ``tests/data/compleib/compleib_v1.1_nx60.json`` (111 plants, nx ≤ 60).  For each plant it
@@ -26,7 +26,7 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO / "tests" / "data" / "compleib" / "compleib_v1.1_nx60.json"
 
 
-def _run_one(path, name, reference, rows):
+def _run_one(path, name, reference, prove, rows):
     import control
 
     from magrobust import hinfnorm, hinfsyn
@@ -39,7 +39,7 @@ def _run_one(path, name, reference, rows):
     row = {"name": name, "nx": plant.nstates}
     t0 = time.perf_counter()
     try:
-        result = hinfsyn(plant.P, plant.nmeas, plant.ncon)
+        result = hinfsyn(plant.P, plant.nmeas, plant.ncon, prove_lower_bound=prove)
         row.update(
             gamma=result.gamma,
             lower=result.gamma_bounds[0],
@@ -66,9 +66,9 @@ def _run_one(path, name, reference, rows):
     rows.append(row)
 
 
-def run(path, name, reference):
+def run(path, name, reference, prove):
     rows = []
-    _run_one(path, name, reference, rows)
+    _run_one(path, name, reference, prove, rows)
     return rows[0]
 
 
@@ -78,6 +78,11 @@ def main():
     parser.add_argument("--names", nargs="*")
     parser.add_argument("--max-states", type=int, default=60)
     parser.add_argument("--no-reference", action="store_true")
+    parser.add_argument(
+        "--prove",
+        action="store_true",
+        help="prove lower bounds on every plant (default: ≤ 16 states)",
+    )
     args = parser.parse_args()
     warnings.simplefilter("ignore")
     from magrobust.synthesis.hinf_compleib import load_compleib
@@ -92,7 +97,7 @@ def main():
     print(header, flush=True)
     rows = []
     for name in names:
-        row = run(args.data, name, not args.no_reference)
+        row = run(args.data, name, not args.no_reference, True if args.prove else None)
         rows.append(row)
         refs = [row.get(k, np.nan) for k in ("ct_gamma", "lmi_opt")]
         refs = [r for r in refs if np.isfinite(r)]

@@ -13,7 +13,7 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
-import scipy.optimize
+from _hinf_reference import gain, independent_norm
 
 from magrobust import hinfsyn
 
@@ -40,37 +40,6 @@ def random_regular_plants(count, seed):
     return plants
 
 
-def _gain(sys, omega):
-    if np.isinf(omega).any():  # a peak at infinite frequency is σ̄(D)
-        return np.array([np.linalg.norm(sys.D, 2)])
-    response = sys(1j * np.atleast_1d(omega), squeeze=False)
-    return np.linalg.svd(response.transpose(2, 0, 1), compute_uv=False)[:, 0]
-
-
-def independent_norm(sys):
-    """max(python-control norm, refined dense sweep) of a stable continuous system."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        reference = float(ct.norm(sys, "inf"))
-    poles = np.linalg.eigvals(sys.A)
-    grid = np.concatenate([[0.0], np.geomspace(1e-4, 1e4, 2000), np.abs(poles.imag)])
-    grid = np.unique(grid)
-    gains = _gain(sys, grid)
-    best = float(np.max(gains))
-    for k in np.argsort(gains)[-3:]:
-        low = grid[max(k - 1, 0)]
-        high = grid[min(k + 1, grid.size - 1)]
-        if high > low:
-            found = scipy.optimize.minimize_scalar(
-                lambda w: -_gain(sys, w)[0],
-                bounds=(low, high),
-                method="bounded",
-                options={"xatol": 1e-12 * max(high, 1.0)},
-            )
-            best = max(best, -float(found.fun))
-    return max(reference, best)
-
-
 def _check(P, result):
     problems = []
     closed_loop = P.lft(result.K, nu=1, ny=1)
@@ -79,7 +48,7 @@ def _check(P, result):
     reference = independent_norm(closed_loop)
     if abs(result.gamma - reference) > REL_TOL * reference:
         problems.append(f"γ {result.gamma:.10g} vs independent {reference:.10g}")
-    at_peak = float(_gain(closed_loop, result.peak_frequency_rad_s)[0])
+    at_peak = float(gain(closed_loop, result.peak_frequency_rad_s)[0])
     if abs(at_peak - result.gamma) > REL_TOL * result.gamma:
         problems.append(f"σ̄ at the peak {result.peak_frequency_rad_s:.6g} rad/s is {at_peak:.10g}")
     if result.gamma_bounds[0] > result.gamma:

@@ -47,6 +47,7 @@ _METHODS = ("auto", "riccati", "regularized", "lmi")
 _LMI_MAX_STATES = 12  # singular "auto" problems also try the (slower) LMI controller up to here
 _GAP_NOTE = 0.01
 _SINGULAR_BACKOFF = 0.002
+_PROOF_MAX_STATES = 16
 
 
 def plant_and_channels(P, nmeas, ncon):
@@ -81,7 +82,7 @@ def hinfsyn(
     rel_tol: float = 1e-3,
     backoff: float = 0.01,
     cross_check: bool = False,
-    prove_lower_bound: bool = True,
+    prove_lower_bound: bool | None = None,
 ) -> HinfResult:
     """Synthesize an H∞ controller that minimizes ‖lft(P, K)‖∞ (MATLAB ``hinfsyn``).
 
@@ -110,9 +111,11 @@ def hinfsyn(
         :mod:`magrobust.synthesis.hinf_riccati`).
     cross_check : bool
         Also solve with the other method and record its γ in ``cross_check_gamma``.
-    prove_lower_bound : bool
-        Prove ``gamma_bounds[0]`` with the projected H∞ LMIs (a few SDP solves).  With
-        ``False`` the lower bound is 0.
+    prove_lower_bound : bool, optional
+        Prove ``gamma_bounds[0]`` with the projected H∞ LMIs (up to 8 SDP solves).  By
+        default only for plants of at most 16 states, where the SDPs are cheap (the D-K
+        iteration calls hinfsyn on larger D-scaled plants many times and needs no bound);
+        without a proof the lower bound is 0 and ``note`` says so.
 
     Returns
     -------
@@ -149,8 +152,11 @@ def hinfsyn(
     if optimum is not None and 0 < optimum < start:
         start = optimum  # a proof just below the LMI optimum is the tightest one can hope for
     result = _result(P, nmeas, ncon, best, method, count, assumptions, optimum, upper)
+    if prove_lower_bound is None:
+        prove_lower_bound = P.nstates <= _PROOF_MAX_STATES
     if prove_lower_bound:
         result = _with_lower_bound(result, part, start)
+    result = replace(result, note=_note(result, prove_lower_bound))
     if cross_check:
         other = "lmi" if method != "lmi" else ("riccati" if assumptions.regular else "regularized")
         check = hinfsyn(
@@ -217,25 +223,33 @@ def _result(P, nmeas, ncon, best, method, count, assumptions, optimum, upper) ->
 def _with_lower_bound(result: HinfResult, part, start: float) -> HinfResult:
     start = min(start, result.gamma) if start > 0 else result.gamma
     bound = hinf_lmi_bound.prove_lower_bound(part, start)
-    lower = min(bound.value, result.gamma)
-    note = ""
-    gap = result.gamma / lower - 1.0 if lower > 0 else float("inf")
-    if gap > _GAP_NOTE:
-        why = (
-            "no γ level below it could be proved infeasible (the LMI solver did not certify one)"
-            if lower == 0
-            else f"the proof succeeded only at γ = {lower:.6g}"
-        )
-        if result.lmi_optimum is not None and result.gamma > result.lmi_optimum * 1.01:
-            why += (
-                f"; the LMI optimum {result.lmi_optimum:.6g} is lower: the controller "
-                "approaching it could not be reconstructed or verified"
-            )
-        note = f"γ = {result.gamma:.6g} is {gap:.1%} above the proved lower bound: {why}"
     return replace(
         result,
-        gamma_bounds=(lower, result.gamma_bounds[1]),
+        gamma_bounds=(min(bound.value, result.gamma), result.gamma_bounds[1]),
         lower_bound_proof=bound.proof,
         iterations=result.iterations + bound.solves,
-        note=note,
     )
+
+
+def _note(result: HinfResult, proved: bool) -> str:
+    """How far γ is from the LMI optimum and from the proved lower bound, and why."""
+    gamma, lower, optimum = result.gamma, result.gamma_bounds[0], result.lmi_optimum
+    parts = []
+    if optimum is not None and gamma > (1.0 + _GAP_NOTE) * optimum:
+        parts.append(
+            f"γ is {gamma / optimum - 1:.1%} above the LMI optimum {optimum:.6g} (an SDP solver "
+            "output): no controller nearer to it could be reconstructed and verified"
+        )
+    if not proved:
+        parts.append("no lower bound was proved (prove_lower_bound=False, or more than 16 states)")
+    elif lower == 0:
+        parts.append(
+            "no level below γ could be proved infeasible (Clarabel certified none of the "
+            "levels tried), so gamma_bounds[0] is 0"
+        )
+    elif gamma > (1.0 + _GAP_NOTE) * lower:
+        parts.append(
+            f"γ is {gamma / lower - 1:.1%} above the proved lower bound {lower:.6g}: Clarabel "
+            "certified infeasibility only that far below, so the optimum lies in between"
+        )
+    return "; ".join(parts)

@@ -51,7 +51,8 @@ class HinfResult:
         Optimal value of the LMI (Gahinet–Apkarian) problem as the SDP solver returned it,
         when it was solved: an optimizer output, accurate to the solver's tolerance.
     note : str
-        Why ``gamma`` is more than 1 % above ``gamma_bounds[0]``, when it is; else ``""``.
+        When ``gamma`` is more than 1 % above ``lmi_optimum`` or above ``gamma_bounds[0]``
+        (or no lower bound was proved): how far, and why; else ``""``.
     """
 
     K: control.StateSpace

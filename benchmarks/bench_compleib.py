@@ -1,13 +1,14 @@
 """COMPleib benchmark of hinfsyn beside python-control's hinfsyn and the LMI optimum.
 
 Run:  PYTHONPATH=. python benchmarks/bench_compleib.py [--data FILE] [--names AC1 NN3 ...]
-      [--max-states 60] [--no-reference] [--prove]
+      [--max-states 60] [--no-reference] [--prove] [--python-control]
 
 ``--data`` defaults to ``$MAGROBUST_COMPLEIB`` or the repository copy
 ``tests/data/compleib/compleib_v1.1_nx60.json`` (111 plants, nx ≤ 60).  For each plant it
 prints: states, magrobust's γ (the verified closed-loop norm), its proved lower bound, the
-reference γ (python-control 0.10 ``hinfsyn``, SLICOT SB10AD, regular plants only, its
-closed loop's norm recomputed), the LMI optimum (projected Gahinet–Apkarian LMIs, Clarabel,
+reference γ (with ``--python-control``: python-control 0.10 ``hinfsyn``, SLICOT SB10AD,
+regular plants only, its closed loop's norm recomputed; SB10AD starts at γ = 1e100 and has
+run for over 20 minutes on one plant here, hence off by default), the LMI optimum (projected Gahinet–Apkarian LMIs, Clarabel,
 an optimizer output) where it is solved, the ratio of our γ to the best reference,
 wall time of magrobust's hinfsyn and status.
 """
@@ -26,7 +27,7 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO / "tests" / "data" / "compleib" / "compleib_v1.1_nx60.json"
 
 
-def _run_one(path, name, reference, prove, rows):
+def _run_one(path, name, reference, prove, python_control, rows):
     import control
 
     from magrobust import hinfnorm, hinfsyn
@@ -52,7 +53,10 @@ def _run_one(path, name, reference, prove, rows):
     row["time_s"] = time.perf_counter() - t0
     if reference:
         try:  # SB10AD needs a regular plant (on singular ones it can run for minutes)
-            if not check_hinf_assumptions(plant.P, plant.nmeas, plant.ncon).regular:
+            if (
+                not python_control
+                or not check_hinf_assumptions(plant.P, plant.nmeas, plant.ncon).regular
+            ):
                 raise ValueError("singular plant")
             K, *_ = control.hinfsyn(plant.P, plant.nmeas, plant.ncon)
             row["ct_gamma"] = hinfnorm(plant.P.lft(K, nu=plant.ncon, ny=plant.nmeas)).value
@@ -66,9 +70,9 @@ def _run_one(path, name, reference, prove, rows):
     rows.append(row)
 
 
-def run(path, name, reference, prove):
+def run(path, name, reference, prove, python_control):
     rows = []
-    _run_one(path, name, reference, prove, rows)
+    _run_one(path, name, reference, prove, python_control, rows)
     return rows[0]
 
 
@@ -78,6 +82,11 @@ def main():
     parser.add_argument("--names", nargs="*")
     parser.add_argument("--max-states", type=int, default=60)
     parser.add_argument("--no-reference", action="store_true")
+    parser.add_argument(
+        "--python-control",
+        action="store_true",
+        help="also run python-control's hinfsyn (SB10AD) on regular plants; it can take minutes",
+    )
     parser.add_argument(
         "--prove",
         action="store_true",
@@ -97,7 +106,13 @@ def main():
     print(header, flush=True)
     rows = []
     for name in names:
-        row = run(args.data, name, not args.no_reference, True if args.prove else None)
+        row = run(
+            args.data,
+            name,
+            not args.no_reference,
+            True if args.prove else None,
+            args.python_control,
+        )
         rows.append(row)
         refs = [row.get(k, np.nan) for k in ("ct_gamma", "lmi_opt")]
         refs = [r for r in refs if np.isfinite(r)]

@@ -3,6 +3,11 @@
 The public names (see DESIGN.md, "Public contract") are importable from here.
 """
 
+# ruff: noqa: E402  (the interrupt hook must be installed before the heavy imports below)
+from magrobust._startup import install_interrupt_hook
+
+install_interrupt_hook()  # before the heavy imports: Ctrl-C during start-up is one line
+
 from importlib.metadata import PackageNotFoundError, version
 
 from magrobust.errors import (

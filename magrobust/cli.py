@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
+import signal
 import sys
+import tempfile
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -26,9 +30,27 @@ class _UsageError(Exception):
     pass
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that ``finally`` blocks remove staging folders."""
+
+
+def _raise_terminated(signum, frame):
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the cleanup
+    raise _Terminated
+
+
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line instead of usage + message
         raise _UsageError(f"{message} (see '{self.prog} --help')")
+
+
+_FORCE_HELP = (
+    "write into an --out folder that holds files magrobust did not write; they are kept, "
+    "only magrobust's own files (its manifest) are replaced"
+)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -47,6 +69,7 @@ def _parser() -> argparse.ArgumentParser:
     design.add_argument("--out", type=Path, help="report folder (default reports/NAME)")
     design.add_argument("--quick", action="store_true", help="shortened simulations, fewer D-K")
     design.add_argument("--no-progress", action="store_true", help="no progress display")
+    design.add_argument("--force", action="store_true", help=_FORCE_HELP)
 
     check = commands.add_parser("check", help="CI gate on recipes or report folders")
     check.add_argument(
@@ -69,6 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--quick", action="store_true")
     simulate.add_argument("--out", type=Path, help="write the report folder here")
     simulate.add_argument("--no-progress", action="store_true")
+    simulate.add_argument("--force", action="store_true", help=_FORCE_HELP)
 
     report = commands.add_parser("report", help="re-render report.html/.pdf of a report folder")
     report.add_argument("folder", type=Path, metavar="DIR")
@@ -92,6 +116,15 @@ def main(argv=None) -> int:
         return EXIT_BAD_INPUT
     except SystemExit as exit_:  # --help
         return int(exit_.code or 0)
+    previous_sigterm = signal.signal(signal.SIGTERM, _raise_terminated) if _main_thread() else None
+    try:
+        return _run(args, traceback)
+    finally:
+        if previous_sigterm is not None:
+            signal.signal(signal.SIGTERM, previous_sigterm)
+
+
+def _run(args, traceback: bool) -> int:
     handler = {
         "design": _design,
         "check": _check,
@@ -114,7 +147,10 @@ def main(argv=None) -> int:
         return EXIT_FAILED
     except KeyboardInterrupt:
         _error("interrupted")
-        return 130
+        return EXIT_INTERRUPTED
+    except _Terminated:
+        _error("terminated")
+        return EXIT_TERMINATED
     except Exception as error:  # a bug: still one line, the traceback on request
         if traceback:
             raise
@@ -125,38 +161,59 @@ def main(argv=None) -> int:
 # -- design / simulate / report / schema -----------------------------------------------------
 
 
+def _main_thread() -> bool:
+    """True in the main thread (the only one where signal handlers can be set)."""
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
 def _design(args) -> int:
+    from magrobust.pipeline.output import check_out_dir
     from magrobust.pipeline.run import run_design
     from magrobust.recipes import load_recipe
 
     loaded = load_recipe(args.recipe)
     out = args.out or Path("reports") / loaded.recipe.name
-    run = run_design(loaded, quick=args.quick, out_dir=out, progress=not args.no_progress)
+    check_out_dir(out, force=args.force)  # before the design: a refusal costs nothing
+    run = run_design(
+        loaded, quick=args.quick, out_dir=out, progress=not args.no_progress, force=args.force
+    )
     _print_summary(run)
     print(f"report folder: {run.out_dir}")
     return EXIT_OK
 
 
 def _simulate(args) -> int:
+    from magrobust.pipeline.output import check_out_dir
     from magrobust.pipeline.run import run_design
     from magrobust.recipes import load_recipe
 
     loaded = load_recipe(args.recipe)
     if loaded.recipe.validation is None:
         raise InvalidInputError(f"{args.recipe}: validation: the recipe has no scenarios")
+    if args.out is not None:
+        check_out_dir(args.out, force=args.force)
     run = run_design(
-        loaded, quick=args.quick, out_dir=args.out, progress=not args.no_progress, simulate=True
+        loaded,
+        quick=args.quick,
+        out_dir=args.out,
+        progress=not args.no_progress,
+        simulate=True,
+        force=args.force,
     )
     _print_summary(run)
     return EXIT_OK
 
 
 def _report(args) -> int:
-    from magrobust.pipeline.output import load_design_run, render_report
+    from magrobust.pipeline.output import rerender_report
 
-    run = load_design_run(args.folder)
-    if not render_report(run, args.folder):
-        raise InvalidInputError("the report module is not available or report.formats is empty")
+    if not rerender_report(args.folder):
+        raise InvalidInputError(
+            f"{args.folder}: report.formats is empty in its recipe.yaml (or the report module "
+            "is not installed)"
+        )
     print(f"report written to {args.folder}")
     return EXIT_OK
 
@@ -252,6 +309,8 @@ def _check_one(path: Path, kind: str, quick: bool) -> _Verdict:
 
 
 def _check(args) -> int:
+    if args.junit is not None:
+        _probe_junit(args.junit)  # before the checks: a bad --junit costs nothing
     verdicts = [_check_one(path, kind, args.quick) for path, kind in _expand(args.targets)]
     for verdict in verdicts:
         label = {"passed": "PASS", "failed": "FAIL", "error": "ERROR"}[verdict.status]
@@ -297,9 +356,50 @@ def _write_junit(path: Path, verdicts) -> None:
             ET.SubElement(case, "system-out").text = text
     root = ET.Element("testsuites")
     root.append(suite)
+    for element in root.iter():
+        element.text = _xml_text(element.text)
+        for key, value in element.attrib.items():
+            element.set(key, _xml_text(value))
     ET.indent(root)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
+    data = ET.tostring(root, encoding="utf-8", xml_declaration=True)
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+        from magrobust.pipeline.output import process_umask
+
+        os.chmod(temporary, 0o666 & ~process_umask())  # mkstemp makes it private (0600)
+        os.replace(temporary, path)
+    except OSError as error:
+        raise InvalidInputError(
+            f"--junit {path}: cannot be written ({error.strerror or error})"
+        ) from None
+
+
+# Characters XML 1.0 does not allow (C0 controls but tab/newline/CR, surrogates, U+FFFE/F).
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _xml_text(text):
+    """``text`` with every character XML 1.0 forbids written as ``\\xNN`` / ``\\uNNNN``."""
+    if text is None:
+        return None
+    return _NOT_XML.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
+
+
+def _probe_junit(path: Path) -> None:
+    """Refuse a --junit path that names a folder or where no file can be created."""
+    if path.is_dir():
+        raise InvalidInputError(f"--junit {path}: is a folder; give the XML file's name")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, probe = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as error:
+        raise InvalidInputError(
+            f"--junit {path}: cannot be written ({error.strerror or error})"
+        ) from None
 
 
 # -- terminal tables ------------------------------------------------------------------------

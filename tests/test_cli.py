@@ -142,7 +142,9 @@ def test_design_folder_contents(flagship_reports):
         "recipe.yaml",
         "controller.json",
         "controller.mat",
-        "design_run.pkl",
+        "design_run.json",
+        "design_run.npz",
+        ".magrobust-manifest.json",
         "flight_code",
         "simulations",
     } <= names
@@ -184,4 +186,4 @@ def test_report_and_compare_commands(flagship_reports, tmp_path, capsys):
     )
     assert (tmp_path / "compare.html").exists()
     assert main(["report", str(tmp_path / "missing")]) == 2
-    assert "design_run.pkl" in capsys.readouterr().err
+    assert "not a magrobust report folder" in capsys.readouterr().err

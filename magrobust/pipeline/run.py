@@ -99,6 +99,7 @@ def run_design(
     out_dir=None,
     progress: bool = True,
     simulate: bool | None = None,
+    force: bool = False,
 ) -> DesignRun:
     """Run every stage of a design recipe.
 
@@ -116,6 +117,9 @@ def run_design(
     simulate : bool, optional
         Run the validation stage; by default when the recipe has a ``validation`` section.
         ``magrobust check`` passes ``False`` unless the gate names simulation metrics.
+    force : bool
+        Write into an ``out_dir`` that holds files magrobust did not write, keeping them
+        (:func:`magrobust.pipeline.output.write_outputs`).
 
     Returns
     -------
@@ -183,7 +187,7 @@ def run_design(
         from magrobust.pipeline.output import write_outputs
 
         with stages.stage("report", str(out_dir)):
-            run = write_outputs(run, Path(out_dir))
+            run = write_outputs(run, Path(out_dir), force=force)
     timings = dict(stages.timings)
     summary["timings_s"] = timings
     return replace(run, timings_s=timings)

@@ -51,6 +51,8 @@ from magrobust.lti.tfstring import parse_tf
 from magrobust.lti.weights import as_weight, makeweight
 
 __all__ = [
+    "MANIFEST_FILE",
+    "REPORT_FOLDER_FILES",
     "SYNTHESIS_METHODS",
     "Recipe",
     "weight_system",
@@ -689,12 +691,70 @@ RelativePath = Annotated[
 ]
 
 
+MANIFEST_FILE = ".magrobust-manifest.json"
+"""The list of magrobust's own files (with SHA-256) in every report folder it writes."""
+
+REPORT_FOLDER_FILES = (
+    "summary.json",
+    "recipe.yaml",
+    "report.html",
+    "report.pdf",
+    "design_run.json",
+    "design_run.npz",
+    "design_run.pkl",
+    "simulations",
+    MANIFEST_FILE,
+)
+"""Names magrobust writes (or wrote, ``design_run.pkl``) at the top of a report folder."""
+
+
+def _normalized(path: str) -> tuple[str, ...]:
+    """The parts of a relative path with '.' and '..' resolved, case-folded."""
+    parts: list[str] = []
+    for part in PurePosixPath(path.replace("\\", "/")).parts:
+        if part == "..":
+            parts.pop()
+        elif part != ".":
+            parts.append(part.casefold())
+    return tuple(parts)
+
+
 class Export(_Model):
-    """Controller exports, paths relative to the report folder (null: not written)."""
+    """Controller exports, paths relative to the report folder (null: not written).
+
+    An export may not name one of magrobust's own report files (:data:`REPORT_FOLDER_FILES`)
+    nor the path of another export (``c99_dir`` is a folder: no file export inside it).
+    """
 
     controller_json: RelativePath | None = "controller.json"
     controller_mat: RelativePath | None = "controller.mat"
     c99_dir: RelativePath | None = "flight_code"
+
+    @model_validator(mode="after")
+    def _distinct(self):
+        reserved = {name.casefold() for name in REPORT_FOLDER_FILES}
+        given = {key: value for key, value in self if value is not None}
+        for key, value in given.items():
+            parts = _normalized(value)
+            if parts[0] in reserved:
+                raise at(
+                    f"export.{key}",
+                    f"names magrobust's own report file {parts[0]!r} (got {value!r}); "
+                    "choose another name",
+                )
+        for key, value in given.items():
+            for other, other_value in given.items():
+                if other == key:
+                    continue
+                mine, theirs = _normalized(value), _normalized(other_value)
+                shorter = min(len(mine), len(theirs))
+                if mine[:shorter] == theirs[:shorter]:  # the same path, or one inside the other
+                    raise at(
+                        f"export.{key}",
+                        f"collides with export.{other} = {other_value!r} (got {value!r}); "
+                        "give each export its own path",
+                    )
+        return self
 
 
 # -- assumptions and the recipe ------------------------------------------------------------

@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import os
 import re
+import stat
 import types
 from dataclasses import dataclass
 from pathlib import Path
@@ -105,6 +107,24 @@ class _RecipeYamlLoader(yaml.SafeLoader):
                 )
         return super().construct_mapping(node, deep=deep)
 
+    def construct_yaml_int(self, node):
+        digits = sum(character.isdigit() for character in str(node.value))
+        if digits > _MAX_INTEGER_DIGITS:  # would end in a ValueError without a key path
+            raise _LongInteger(node.start_mark.index, digits)
+        return super().construct_yaml_int(node)
+
+
+# Below Python's 4300-digit conversion limit; shorter integers reach the schema's range checks.
+_MAX_INTEGER_DIGITS = 1000
+
+
+class _LongInteger(Exception):
+    def __init__(self, index: int, digits: int):
+        self.index, self.digits = index, digits
+
+
+_RecipeYamlLoader.add_constructor("tag:yaml.org,2002:int", _RecipeYamlLoader.construct_yaml_int)
+
 
 _RecipeYamlLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
@@ -138,8 +158,46 @@ def _parse_yaml(text: str, file: str):
         raise RecipeError(file, "", f"is not valid YAML{where}: {error.problem}") from None
     except yaml.YAMLError as error:
         raise RecipeError(file, "", f"is not valid YAML: {error}") from None
-    except (RecursionError, ValueError, TypeError, OverflowError) as error:
-        raise RecipeError(file, "", f"is not valid YAML: {type(error).__name__}") from None
+    except _LongInteger as error:
+        raise RecipeError(
+            file,
+            _key_path_at(text, error.index),
+            f"is an integer of {error.digits} digits; recipe numbers have at most "
+            f"{_MAX_INTEGER_DIGITS} digits (write a large value as a float, e.g. 1.0e+12)",
+        ) from None
+    except RecursionError:
+        raise RecipeError(
+            file, "", "is nested too deeply to read; a recipe needs only a few levels of keys"
+        ) from None
+    except (ValueError, TypeError, OverflowError) as error:
+        raise RecipeError(
+            file, "", f"is not valid YAML ({type(error).__name__}: {_one_line(error)[:80]})"
+        ) from None
+
+
+def _key_path_at(text: str, index: int) -> str:
+    """Dotted key path of the YAML node that starts at character ``index`` (``""``: unknown)."""
+
+    def search(node, path):
+        if node.start_mark.index == index and not isinstance(node, yaml.CollectionNode):
+            return path
+        if isinstance(node, yaml.MappingNode):
+            for key, value in node.value:
+                found = search(value, f"{path}.{key.value}" if path else str(key.value))
+                if found is not None:
+                    return found
+        elif isinstance(node, yaml.SequenceNode):
+            for position, item in enumerate(node.value):
+                found = search(item, f"{path}[{position}]")
+                if found is not None:
+                    return found
+        return None
+
+    try:
+        root = yaml.compose(text, Loader=_RecipeYamlLoader)
+        return (search(root, "") if root is not None else None) or ""
+    except (yaml.YAMLError, RecursionError):
+        return ""
 
 
 def _unwrap(annotation):
@@ -282,6 +340,8 @@ def _problem(error: dict) -> tuple[str, str]:
         return path, f"must be one of {expected} (got {_shown(error.get('ctx', {}).get('tag'))})"
     if AT_MARK in message:
         _, where, problem = message.split(AT_MARK, 2)
+        if where.startswith("."):  # relative to the model that raised it
+            where = f"{path}{where}" if path else where[1:]
         return where, problem
     for pattern, replacement in _REWRITES:
         message = pattern.sub(replacement, message)
@@ -351,21 +411,42 @@ def load_recipe(path, *, display_name: str | None = None) -> LoadedRecipe:
     """
     path = Path(path)
     file = display_name or str(path)
-    try:
-        if path.is_dir():
-            raise RecipeError(file, "", "is a folder, not a recipe file")
-        size = path.stat().st_size
-        if size > MAX_RECIPE_BYTES:
-            raise RecipeError(file, "", f"is {size} bytes, more than {MAX_RECIPE_BYTES}")
-        data = path.read_bytes()
-    except OSError as error:
-        raise RecipeError(file, "", f"cannot be read ({error.strerror or error})") from None
+    data = _read_regular_file(path, file)
     return LoadedRecipe(
         recipe=parse_bytes(data, file=file),
         text=data.decode("utf-8"),
         sha256=sha256(data),
         path=path,
     )
+
+
+def _read_regular_file(path: Path, file: str) -> bytes:
+    """The bytes of a regular file, at most MAX_RECIPE_BYTES of them (counted while reading).
+
+    Devices (``/dev/zero``), FIFOs, sockets and folders are refused before anything is read;
+    O_NONBLOCK keeps ``open`` from waiting for a FIFO's writer.
+    """
+    try:
+        descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as error:
+        raise RecipeError(file, "", f"cannot be read ({error.strerror or error})") from None
+    try:
+        mode = os.fstat(descriptor).st_mode
+        if stat.S_ISDIR(mode):
+            raise RecipeError(file, "", "is a folder, not a recipe file")
+        if not stat.S_ISREG(mode):
+            raise RecipeError(
+                file, "", "is not a regular file (a device, FIFO or socket); give a YAML file"
+            )
+        with os.fdopen(descriptor, "rb", closefd=False) as handle:
+            data = handle.read(MAX_RECIPE_BYTES + 1)
+    except OSError as error:
+        raise RecipeError(file, "", f"cannot be read ({error.strerror or error})") from None
+    finally:
+        os.close(descriptor)
+    if len(data) > MAX_RECIPE_BYTES:
+        raise RecipeError(file, "", f"is more than {MAX_RECIPE_BYTES} bytes")
+    return data
 
 
 def parse_bytes(data: bytes, *, file: str = "<recipe>") -> Recipe:

@@ -220,13 +220,78 @@ def _check_weight(spec):
             gain = spec["gain"]
             if not _is_number(gain) or not math.isfinite(gain) or abs(gain) > _HUGE:
                 raise ValueError("gain must be a finite number")
+    polynomials = _weight_polynomials(spec)
+    if polynomials is not None:
+        _check_coefficients(*polynomials)
     try:
-        weight_system(spec, "W")
+        system = weight_system(spec, "W")
     except InvalidInputError as error:
         raise ValueError(str(error).removeprefix("weight W: ").removeprefix("weight W ")) from None
     except (ValueError, TypeError, ArithmeticError, OverflowError) as error:
-        raise ValueError(f"is not a valid weight ({error})") from None
+        raise ValueError(f"is not a valid weight ({' '.join(str(error).split())[:100]})") from None
+    if system.nstates > MAX_WEIGHT_ORDER:
+        raise ValueError(
+            f"has order {system.nstates}, above the {MAX_WEIGHT_ORDER} that synthesis is "
+            f"measured to handle (the augmented plant at most {MAX_AUGMENTED_ORDER} states); "
+            "use a lower-order weight (a makeweight of order ≤ 10, or fewer poles)"
+        )
     return spec
+
+
+# Measured with benchmarks/bench_weight_order.py (designs/chen2009_mu.yaml, W1 multiplied by
+# ((s+2)/(s+1))^n): hinf and musyn give the same verified γ / μ up to 41-45 states (at most
+# 75 s), while at 50 states hinf reports a false InfeasibleError; beyond ~40 states the
+# coefficients of such weights also pass 1e12 (_check_coefficients).
+MAX_WEIGHT_ORDER = 36
+"""Highest order (number of states) of one weight."""
+
+MAX_AUGMENTED_ORDER = 40
+"""Highest number of states of the augmented plant: the plant plus every weight."""
+
+
+def _weight_polynomials(spec):
+    """(numerator, denominator) coefficients of a text, num/den or zpk weight; else None."""
+    import numpy as np
+
+    if isinstance(spec, str):
+        try:
+            tf = parse_tf(spec)
+        except InvalidInputError as error:
+            raise ValueError(str(error)) from None
+        return tf.num[0][0], tf.den[0][0]
+    if isinstance(spec, dict) and "num" in spec:
+        return spec["num"], spec["den"]
+    if isinstance(spec, dict) and "gain" in spec:
+
+        def roots(key):
+            return [complex(*r) if isinstance(r, list) else complex(r) for r in spec.get(key, [])]
+
+        with np.errstate(all="ignore"):
+            num = spec["gain"] * np.real(np.poly(roots("zeros")))
+            return np.atleast_1d(num), np.atleast_1d(np.real(np.poly(roots("poles"))))
+    return None
+
+
+def _check_coefficients(num, den) -> None:
+    """Every coefficient at most 1e12 times the leading denominator coefficient: beyond that
+    the polynomial-to-state-space step (SLICOT TD04AD) overflows or loses every digit."""
+    num = [float(c) for c in num]
+    den = [float(c) for c in den]
+    while den and den[0] == 0.0:
+        den.pop(0)
+    if not den:
+        raise ValueError("has a zero denominator")
+    lead = den[0]
+    for label, coefficients in (("numerator", num), ("denominator", den)):
+        for c in coefficients:
+            ratio = abs(c / lead)
+            if not math.isfinite(ratio) or ratio > _HUGE:
+                raise ValueError(
+                    f"has a {label} coefficient {c:g}, {ratio:.3g} times the leading "
+                    f"denominator coefficient, above the {_HUGE:g} up to which it can be "
+                    "realized accurately; scale the weight's gain or frequencies down, or "
+                    "lower its order"
+                )
 
 
 WeightSpec = Annotated[Any, PlainValidator(_check_weight), WithJsonSchema(_WEIGHT_SCHEMA)]
@@ -499,6 +564,58 @@ class SpacecraftSpec(_Model):
     drag_coefficient: Positive | None = None
     center_of_pressure_B_m: Vector3 | None = None
 
+    @field_validator("inertia_B_kg_m2")
+    @classmethod
+    def _physical_inertia(cls, inertia):
+        if inertia is not None:
+            _check_inertia(inertia)
+        return inertia
+
+    @model_validator(mode="after")
+    def _wheel_limits(self):
+        from magrobust.sim.spacecraft import Spacecraft
+
+        nominal, limit = self.wheel_nominal_momentum_N_m_s, self.wheel_max_momentum_N_m_s
+        limit = Spacecraft.wheel_max_momentum_N_m_s if limit is None else limit
+        if nominal is not None and abs(nominal) > limit:
+            raise at(
+                ".wheel_nominal_momentum_N_m_s",
+                f"must lie within ±wheel_max_momentum_N_m_s = ±{limit} (got {nominal}); "
+                "lower it or raise wheel_max_momentum_N_m_s",
+            )
+        return self
+
+
+def _check_inertia(inertia) -> None:
+    """Refuse what no rigid body has: an inertia that is not symmetric, not positive definite, or
+    whose principal moments break the triangle inequality I1 + I2 ≥ I3 (every ordering; it
+    follows from I = ∫ (|r|² 1 − r rᵀ) dm)."""
+    import numpy as np
+
+    tensor = np.array(inertia, dtype=float)
+    scale = float(np.max(np.abs(tensor)))
+    if not np.allclose(tensor, tensor.T, rtol=0.0, atol=1e-9 * scale):
+        raise ValueError(
+            "must be symmetric; give Ixy, Ixz, Iyz alike on both sides of the diagonal "
+            "(I = [[Ix, −Ixy, −Ixz], [−Ixy, Iy, −Iyz], [−Ixz, −Iyz, Iz]])"
+        )
+    moments = np.linalg.eigvalsh((tensor + tensor.T) / 2)
+    if scale == 0.0 or moments[0] <= 1e-12 * scale:
+        raise ValueError(
+            f"must be positive definite (principal moments {_moments(moments)} kg m²); every "
+            "principal moment of inertia of a body is positive"
+        )
+    if moments[0] + moments[1] < moments[2] * (1 - 1e-9):
+        raise ValueError(
+            f"principal moments {_moments(moments)} kg m² break the triangle inequality "
+            f"I1 + I2 ≥ I3 ({moments[0]:.6g} + {moments[1]:.6g} < {moments[2]:.6g}): no mass "
+            "distribution has them; check the values and units"
+        )
+
+
+def _moments(moments) -> str:
+    return "[" + ", ".join(f"{m:.6g}" for m in moments) + "]"
+
 
 class Orbit(_Model):
     a_m: Annotated[float, Field(gt=6.4e6, le=1e9)]
@@ -508,6 +625,22 @@ class Orbit(_Model):
     argp_deg: Annotated[float, Field(ge=-360, le=360)]
     nu_deg: Annotated[float, Field(ge=-360, le=360)]
     epoch: Annotated[float, Field(ge=1900, le=2100, description="decimal year")]
+
+    @model_validator(mode="after")
+    def _above_the_atmosphere(self):
+        from magrobust.sim.orbit.elements import R_EARTH_M
+        from magrobust.sim.scenario import MIN_PERIGEE_ALTITUDE_M
+
+        perigee_km = (self.a_m * (1.0 - self.e) - R_EARTH_M) / 1e3
+        if perigee_km < MIN_PERIGEE_ALTITUDE_M / 1e3:
+            raise at(
+                ".a_m",
+                f"gives a perigee altitude a_m (1 − e) − R_E = {perigee_km:.1f} km, below "
+                f"{MIN_PERIGEE_ALTITUDE_M / 1e3:.0f} km where the orbit and atmosphere models "
+                f"hold; raise a_m above {(R_EARTH_M + MIN_PERIGEE_ALTITUDE_M) / (1 - self.e):.0f}"
+                " m or lower e",
+            )
+        return self
 
 
 class Storm(_Model):
@@ -584,6 +717,44 @@ class ScenarioSpec(_Model):
     seeds: list[Seed] = Field(default=[0], min_length=1, max_length=100)
     decimation: Annotated[int, Field(ge=1, le=100000)] = 10
 
+    @model_validator(mode="after")
+    def _integer_ticks(self):
+        # The simulator runs on integer ticks (DESIGN.md): the same tests as sim.Scenario,
+        # here with the key path and before the synthesis runs.
+        period, step = self.control_period_s, self.integrator_step_s
+        substeps = period / step
+        if abs(substeps - round(substeps)) > 1e-9 * substeps or round(substeps) < 1:
+            raise at(
+                ".integrator_step_s",
+                f"{step} does not divide control_period_s {period} (the simulator runs on "
+                f"integer ticks); use {period} / n, e.g. {period / max(1, math.ceil(substeps)):g}",
+            )
+        ratio = self.environment_step_s / period
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise at(
+                ".environment_step_s",
+                f"{self.environment_step_s} must be a whole multiple of control_period_s "
+                f"{period}, e.g. {period * max(1, round(ratio)):g}",
+            )
+        if self.duration_s < 2 * period:
+            raise at(
+                ".duration_s",
+                f"{self.duration_s} is shorter than two control periods ({2 * period} s)",
+            )
+        if self.field_model == "igrf":
+            from magrobust.sim.environment.igrf import igrf_coefficients
+
+            epochs = igrf_coefficients().epochs
+            end_year = self.orbit.epoch + self.duration_s / (365.25 * 86400.0)
+            if not epochs[0] <= self.orbit.epoch <= epochs[-1] or end_year > epochs[-1]:
+                raise at(
+                    ".orbit.epoch",
+                    f"{self.orbit.epoch} (to {end_year:.4f} at the end of the run) is outside "
+                    f"the IGRF-14 range {epochs[0]:.0f}-{epochs[-1]:.0f}; choose an epoch in "
+                    "that range or field_model: dipole",
+                )
+        return self
+
 
 class SequenceSpec(_Model):
     """The recovery sequence of Chen 2009 §II around the design's acquisition controller:
@@ -613,6 +784,18 @@ class Validation(_Model):
         ),
     )
     scenarios: list[ScenarioSpec] = Field(min_length=1, max_length=20)
+
+    @model_validator(mode="after")
+    def _wheel_for_the_sequence(self):
+        nominal = self.spacecraft.wheel_nominal_momentum_N_m_s
+        if self.sequence.enabled and nominal == 0.0:
+            raise at(
+                "validation.spacecraft.wheel_nominal_momentum_N_m_s",
+                "must be non-zero: the recovery sequence (validation.sequence) spins the wheel "
+                "up to this bias momentum; give it (Chen 2009: 0.4) or set "
+                "validation.sequence.enabled: false",
+            )
+        return self
 
     @model_validator(mode="after")
     def _unique(self):
@@ -843,6 +1026,49 @@ class Recipe(_Model):
                     f"differs from {assumption.key} = {value!r} (got {assumption.value!r})",
                 )
         return self
+
+    @model_validator(mode="after")
+    def _solvable_size(self):
+        _check_augmented_order(self)
+        return self
+
+
+def _plant_order(plant) -> int:
+    """Number of states of the recipe's plant G (before any weight)."""
+    if plant.kind == "chen2009":
+        return 2
+    if plant.kind == "ss":
+        return len(plant.A)
+    if plant.kind == "zpk":
+        return len(plant.poles)
+    if plant.kind == "tf":
+        texts = plant.tf if isinstance(plant.tf, list) else [plant.tf]
+        return sum(len(_weight_polynomials(text)[1]) - 1 for text in texts)
+    from magrobust.lti.examples import skogestad_distillation_plant
+
+    return skogestad_distillation_plant().nstates
+
+
+def _check_augmented_order(recipe) -> None:
+    """Refuse an H∞ / μ problem larger than synthesis is measured to solve (see
+    MAX_AUGMENTED_ORDER), naming the weight that contributes most."""
+    if recipe.synthesis.method not in ("hinf", "musyn"):
+        return
+    orders = {
+        name: weight_system(spec, name).nstates for name, spec in recipe.weights.given().items()
+    }
+    plant = _plant_order(recipe.plant)
+    total = plant + sum(orders.values())
+    if total > MAX_AUGMENTED_ORDER:
+        largest = max(orders, key=orders.get) if orders else None
+        parts = ", ".join(f"{name} {order}" for name, order in orders.items() if order)
+        raise at(
+            f"weights.{largest}" if largest and orders[largest] else "plant",
+            f"makes the augmented plant at least {total} states (plant {plant}"
+            f"{', ' + parts if parts else ''}), above the {MAX_AUGMENTED_ORDER} up to which "
+            f"{recipe.synthesis.method} is measured to give a verified answer; lower the order"
+            " of the weights (or reduce the plant)",
+        )
 
 
 def _lookup(model, dotted: str):

@@ -1,7 +1,8 @@
 """Basilisk reference run for ``bench_truth_model.py`` (run with Basilisk's own venv).
 
 Not a benchmark by itself and never imported by magrobust: ``bench_truth_model.py`` runs it
-as a subprocess with ``/work/.venv-bsk/bin/python`` (PyPI ``bsk``, tested with 2.12.1).
+as a subprocess with Basilisk's own interpreter (PyPI ``bsk``, tested with 2.12.1; by default
+``.venv-bsk/bin/python`` in the repository root, see bench_truth_model.py).
 
 The scenario mirrors magrobust's truth model with disturbances, noise and storm off:
 

@@ -27,8 +27,8 @@ upper bound for it over ``--grid-points`` log-spaced frequencies spanning ``--de
 
 Usage::
 
-    /work/.venv-dkpy/bin/python benchmarks/_dkpy_reference.py [--runs N] [--dense-grid N]
-    /work/.venv-dkpy/bin/python benchmarks/_dkpy_reference.py --evaluate-closed-loop N.json
+    .venv-dkpy/bin/python benchmarks/_dkpy_reference.py [--runs N] [--dense-grid N]
+    .venv-dkpy/bin/python benchmarks/_dkpy_reference.py --evaluate-closed-loop N.json
 """
 
 import argparse

@@ -27,9 +27,13 @@ median time exceeds 10 s, the plants differ, or the cross-check contradicts the 
 
 Usage::
 
-    cd /work/main && /work/.venv/bin/python benchmarks/bench_musyn_distillation.py \\
-        [--runs 3] [--dkpy-python /work/.venv-dkpy/bin/python | --dkpy-json FILE | --no-dkpy] \\
-        [--cross-check] [--check]
+    python benchmarks/bench_musyn_distillation.py \\
+        [--runs 3] [--dkpy-python PATH | --dkpy-json FILE | --no-dkpy] [--cross-check] [--check]
+
+from the repository root with magrobust's venv active.  dkpy runs in a venv of its own: its
+interpreter is ``--dkpy-python``, else ``$MAGROBUST_DKPY_PYTHON``, else
+``.venv-dkpy/bin/python`` in the repository root when it exists (make it with
+``python3 -m venv .venv-dkpy && .venv-dkpy/bin/pip install dkpy``).
 """
 
 import argparse
@@ -51,8 +55,13 @@ if str(REPO_ROOT) not in sys.path:
     sys.path.insert(0, str(REPO_ROOT))
 
 DKPY_REFERENCE_SCRIPT = Path(__file__).with_name("_dkpy_reference.py")
-DEFAULT_DKPY_PYTHON = Path("/work/.venv-dkpy/bin/python")
-DKPY_INSTALL_HINT = "python3 -m venv /work/.venv-dkpy && /work/.venv-dkpy/bin/pip install dkpy"
+DEFAULT_DKPY_PYTHON = Path(
+    os.environ.get("MAGROBUST_DKPY_PYTHON") or REPO_ROOT / ".venv-dkpy" / "bin" / "python"
+)
+DKPY_INSTALL_HINT = (
+    "python3 -m venv .venv-dkpy && .venv-dkpy/bin/pip install dkpy (in the repository root), "
+    "or point MAGROBUST_DKPY_PYTHON or --dkpy-python at dkpy's interpreter"
+)
 
 MU_TARGET = 1.00
 TIME_TARGET_S = 10.0

@@ -1,7 +1,7 @@
 """Benchmark of the truth model (issue 4): the full Chen 2009 run, and Basilisk side by side.
 
 Run:  python benchmarks/bench_truth_model.py [--runs 3] [--duration 30000]
-          [--compare-duration 5510] [--bsk-python /work/.venv-bsk/bin/python] [--no-basilisk]
+          [--compare-duration 5510] [--bsk-python PATH] [--no-basilisk]
           [--zoh-check]
 
 (a) magrobust's full model as issue 4 states it: ``chen2009_storm_scenario`` (IGRF 2005
@@ -60,7 +60,11 @@ from magrobust.sim.scenario import (
 from magrobust.sim.simulator import simulate
 from magrobust.sim.spacecraft import CHEN2009_SPACECRAFT
 
-BSK_PYTHON = Path("/work/.venv-bsk/bin/python")
+# Basilisk's own venv: --bsk-python, else $MAGROBUST_BSK_PYTHON, else .venv-bsk in the repository.
+BSK_PYTHON = Path(
+    os.environ.get("MAGROBUST_BSK_PYTHON")
+    or Path(__file__).resolve().parents[1] / ".venv-bsk" / "bin" / "python"
+)
 BSK_SCRIPT = Path(__file__).with_name("_basilisk_reference.py")
 STEP_S = 0.1
 FIELDS = {
@@ -393,7 +397,8 @@ def main() -> int:
     elif not args.bsk_python.exists():
         print(
             f"\n(b) skipped: {args.bsk_python} does not exist; install Basilisk in a venv of "
-            "its own: python3 -m venv /work/.venv-bsk && /work/.venv-bsk/bin/pip install bsk"
+            "its own: python3 -m venv .venv-bsk && .venv-bsk/bin/pip install bsk (in the "
+            "repository root), or set MAGROBUST_BSK_PYTHON / --bsk-python"
         )
     else:
         figures["basilisk"] = basilisk_comparison(

@@ -136,6 +136,12 @@ def _siso_magnitude(sys, omega_rad_s: np.ndarray) -> np.ndarray:
     return np.linalg.norm(values.transpose(2, 0, 1), ord=2, axis=(1, 2))
 
 
+def _decibels(magnitude: np.ndarray) -> np.ndarray:
+    """20 log10 |·|; an exact zero (a zero controller or weight) is −inf, drawn as a gap."""
+    with np.errstate(divide="ignore"):
+        return 20.0 * np.log10(magnitude)
+
+
 def _decade_grid(systems: Sequence, points: int = 400, top: float | None = None) -> np.ndarray:
     """Log grid two decades around the poles and zeros of the systems."""
     roots = []
@@ -168,7 +174,7 @@ def weights_figure(weights: Mapping[str, object]) -> Figure:
     fig, axes = _figure()
     ax = axes[0, 0]
     for name, weight in weights.items():
-        ax.semilogx(omega, 20 * np.log10(_siso_magnitude(weight, omega)), label=str(name))
+        ax.semilogx(omega, _decibels(_siso_magnitude(weight, omega)), label=str(name))
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("magnitude (dB)")
     ax.set_title("Weights")
@@ -299,7 +305,7 @@ def controller_bode_figure(K, K_discrete=None, discretization=None) -> Figure:
         nyquist = math.pi / K_discrete.dt
         curves.append(("K(z)", K_discrete, omega[omega < nyquist]))
     for label, sys, grid in curves:
-        axes[0].semilogx(grid, 20 * np.log10(_siso_magnitude(sys, grid)), label=label)
+        axes[0].semilogx(grid, _decibels(_siso_magnitude(sys, grid)), label=label)
         if siso:
             points = 1j * grid if not sys.isdtime(strict=True) else np.exp(1j * grid * sys.dt)
             response = np.asarray(sys(points)).ravel()
@@ -346,11 +352,11 @@ def closed_loop_figure(loops: Mapping[str, object], bounds: Mapping[str, tuple[s
     ax = axes[0, 0]
     for index, (name, sys) in enumerate(loops.items()):
         color = f"C{index % 10}"
-        ax.semilogx(omega, 20 * np.log10(_siso_magnitude(sys, omega)), color=color, label=name)
+        ax.semilogx(omega, _decibels(_siso_magnitude(sys, omega)), color=color, label=name)
         if name in bounds:
             label, weight = bounds[name]
             with np.errstate(divide="ignore"):
-                inverse_db = -20 * np.log10(_siso_magnitude(weight, omega))
+                inverse_db = -_decibels(_siso_magnitude(weight, omega))
             ax.semilogx(omega, inverse_db, "--", color=color, label=f"1/|{label}|")
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("σ̄ (dB)")

@@ -35,6 +35,7 @@ import re
 from pathlib import PurePosixPath, PureWindowsPath
 from typing import Annotated, Any, Literal
 
+import numpy as np
 from pydantic import (
     AfterValidator,
     BaseModel,
@@ -222,6 +223,7 @@ def _check_weight(spec):
                 raise ValueError("gain must be a finite number")
     polynomials = _weight_polynomials(spec)
     if polynomials is not None:
+        _check_order(len(np.trim_zeros(np.asarray(polynomials[1], float), "f")) - 1)
         _check_coefficients(*polynomials)
     try:
         system = weight_system(spec, "W")
@@ -229,13 +231,17 @@ def _check_weight(spec):
         raise ValueError(str(error).removeprefix("weight W: ").removeprefix("weight W ")) from None
     except (ValueError, TypeError, ArithmeticError, OverflowError) as error:
         raise ValueError(f"is not a valid weight ({' '.join(str(error).split())[:100]})") from None
-    if system.nstates > MAX_WEIGHT_ORDER:
-        raise ValueError(
-            f"has order {system.nstates}, above the {MAX_WEIGHT_ORDER} that synthesis is "
-            f"measured to handle (the augmented plant at most {MAX_AUGMENTED_ORDER} states); "
-            "use a lower-order weight (a makeweight of order ≤ 10, or fewer poles)"
-        )
+    _check_order(system.nstates)
     return spec
+
+
+def _check_order(order: int) -> None:
+    if order > MAX_WEIGHT_ORDER:
+        raise ValueError(
+            f"has order {order}, above the {MAX_WEIGHT_ORDER} that synthesis is measured to "
+            f"handle (the augmented plant at most {MAX_AUGMENTED_ORDER} states); use a "
+            "lower-order weight (a makeweight of order ≤ 10, or fewer poles)"
+        )
 
 
 # Measured with benchmarks/bench_weight_order.py (designs/chen2009_mu.yaml, W1 multiplied by
@@ -251,8 +257,6 @@ MAX_AUGMENTED_ORDER = 40
 
 def _weight_polynomials(spec):
     """(numerator, denominator) coefficients of a text, num/den or zpk weight; else None."""
-    import numpy as np
-
     if isinstance(spec, str):
         try:
             tf = parse_tf(spec)
@@ -590,8 +594,6 @@ def _check_inertia(inertia) -> None:
     """Refuse what no rigid body has: an inertia that is not symmetric, not positive definite, or
     whose principal moments break the triangle inequality I1 + I2 ≥ I3 (every ordering; it
     follows from I = ∫ (|r|² 1 − r rᵀ) dm)."""
-    import numpy as np
-
     tensor = np.array(inertia, dtype=float)
     scale = float(np.max(np.abs(tensor)))
     if not np.allclose(tensor, tensor.T, rtol=0.0, atol=1e-9 * scale):

@@ -342,3 +342,16 @@ def test_the_rebuilt_run_renders_the_same_page(tmp_path, design):
     rebuilt = load_design_run(tmp_path / "r")
     stamp = datetime(2026, 1, 1, tzinfo=UTC)
     assert render_html(rebuilt, generated_at=stamp) == render_html(written, generated_at=stamp)
+
+
+def test_data_that_decodes_but_is_no_design_run_is_one_line(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert _design(_pid_recipe(tmp_path, formats="[html]"), out) == 0
+    data = json.loads((out / "design_run.json").read_text())
+    data["run"]["fields"]["simulations"] = {"$tuple": [1, "two"]}
+    data["run"]["fields"]["weights"] = {"W1": {"$path": "/etc/passwd"}}
+    (out / "design_run.json").write_text(json.dumps(data))
+    (out / "report.html").unlink()
+    assert main(["report", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "re-run the design" in err

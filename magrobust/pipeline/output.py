@@ -445,7 +445,15 @@ def rerender_report(folder) -> bool:
             raise InvalidInputError(
                 f"{path}: changed since magrobust wrote it; move it away to re-render"
             )
-    written = render_report(run, folder)
+    try:
+        written = render_report(run, folder)
+    except (InvalidInputError, OSError):
+        raise
+    except Exception as error:  # data that decodes but does not describe a real design run
+        raise InvalidInputError(
+            f"{folder}: its design data cannot be rendered ({type(error).__name__}: "
+            f"{' '.join(str(error).split())[:100]}); re-run the design"
+        ) from None
     if written:
         files = dict(manifest)
         for name in ("report.html", "report.pdf"):

@@ -259,6 +259,8 @@ def decode_run(folder: Path, *, recipe_text: str, parse_recipe):
         raise _corrupt(folder, error) from None
     except (RecursionError, zipfile.BadZipFile, MagrobustError, ArithmeticError) as error:
         raise _corrupt(folder, error) from None
+    except Exception as error:  # a crafted file can make any constructor fail: still bad input
+        raise _corrupt(folder, error) from None
     if not isinstance(run, DesignRun):
         raise InvalidInputError(f"{json_path}: does not hold a design run")
     return run

@@ -244,8 +244,10 @@ def write_outputs(run: DesignRun, out_dir: Path, *, force: bool = False) -> Desi
     out_dir = Path(out_dir)
     target = check_out_dir(out_dir, force=force)
     target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}-", dir=target.parent))
+    staging = None
     try:
+        with _signals_deferred():  # a signal now is raised only once `staging` is known
+            staging = Path(tempfile.mkdtemp(prefix=f".{target.name}-", dir=target.parent))
         os.chmod(staging, 0o777 & ~process_umask())  # mkdtemp makes it private (0700)
         run = replace(run, out_dir=out_dir)
         _write_files(run, staging)
@@ -253,7 +255,9 @@ def write_outputs(run: DesignRun, out_dir: Path, *, force: bool = False) -> Desi
         with _signals_deferred():
             _move_into_place(staging, target, out_dir, force=force)
     finally:
-        shutil.rmtree(staging, ignore_errors=True)
+        if staging is not None:
+            with _signals_deferred():  # a second Ctrl-C must not cut the clean-up short
+                shutil.rmtree(staging, ignore_errors=True)
     return run
 
 

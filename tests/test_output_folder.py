@@ -265,6 +265,12 @@ def test_load_design_run_rebuilds_the_run(report):
 # -- signals while writing -------------------------------------------------------------------
 
 
+def _default_sigint():
+    # A test run started in the background (``pytest &``, nohup) ignores SIGINT, and children
+    # inherit that; Python then installs no KeyboardInterrupt handler.  Restore the default.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _run_until_staging(tmp_path: Path, sig: int) -> subprocess.CompletedProcess:
     """Start a design that writes a PDF; send ``sig`` once its staging folder exists."""
     recipe = _pid_recipe(tmp_path, formats="[html, pdf]")
@@ -278,6 +284,7 @@ def _run_until_staging(tmp_path: Path, sig: int) -> subprocess.CompletedProcess:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_sigint,
     )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and process.poll() is None:
@@ -314,6 +321,7 @@ def test_sigint_during_start_up_is_one_line(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_sigint,
     )
     time.sleep(0.3)  # python-control, scipy and numba are still being imported
     process.send_signal(signal.SIGINT)

@@ -244,3 +244,18 @@ def test_out_below_proc_is_refused_before_the_design(tmp_path, capsys):
         "--out",
         seconds=10,
     )
+
+
+def test_an_augmented_plant_beyond_the_measured_size_is_refused(tmp_path, capsys):
+    # W1 and W2 of order 19 each (the published weights times ((s+2)/(s+1))^18): with the
+    # plant (2) and Wunc (1) the augmented plant has at least 41 states > MAX_AUGMENTED_ORDER.
+    from magrobust.recipes.schema import MAX_AUGMENTED_ORDER
+
+    factor = "*((s+2)/(s+1))^18"
+    text = FLAGSHIP.replace(
+        'W1: "(67.003*s + 0.2680)/(s + 0.4)"', f'W1: "(67.003*s + 0.2680)/(s + 0.4){factor}"'
+    ).replace('W2: "(356*s + 0.356)/(s + 0.12)"', f'W2: "(356*s + 0.356)/(s + 0.12){factor}"')
+    path = tmp_path / "big.yaml"
+    path.write_text(text)
+    err = _refused(capsys, ["check", str(path), "--quick"], str(path), "weights.W", "41 states")
+    assert f"above the {MAX_AUGMENTED_ORDER}" in err

@@ -246,8 +246,8 @@ def _check_order(order: int) -> None:
 
 # Measured with benchmarks/bench_weight_order.py (designs/chen2009_mu.yaml, W1 multiplied by
 # ((s+2)/(s+1))^n): hinf and musyn give the same verified γ / μ up to 41-45 states (at most
-# 75 s), while at 50 states hinf reports a false InfeasibleError; beyond ~40 states the
-# coefficients of such weights also pass 1e12 (_check_coefficients).
+# 75 s), while at 50 states (where the weight's coefficients also pass 1e12, see
+# _check_coefficients) hinf reports a false InfeasibleError.
 MAX_WEIGHT_ORDER = 36
 """Highest order (number of states) of one weight."""
 

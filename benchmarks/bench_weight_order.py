@@ -19,7 +19,7 @@ from pathlib import Path
 
 from magrobust.errors import MagrobustError
 from magrobust.pipeline.run import run_design
-from magrobust.recipes import load_recipe
+from magrobust.recipes import parse_recipe
 
 FLAGSHIP = Path(__file__).resolve().parents[1] / "designs" / "chen2009_mu.yaml"
 W1 = "(67.003*s + 0.2680)/(s + 0.4)"
@@ -30,10 +30,12 @@ def main() -> None:
     parser.add_argument("--method", choices=("hinf", "musyn"), default="hinf")
     parser.add_argument("--orders", type=int, nargs="+", default=[2, 10, 20, 30, 36, 45])
     args = parser.parse_args()
-    base = load_recipe(FLAGSHIP).recipe
+    text = FLAGSHIP.read_text(encoding="utf-8")
     if args.method == "hinf":
-        base = base.model_copy(update={"synthesis": {"method": "hinf", "options": {}}})
-        base = type(base).model_validate(base.model_dump())
+        musyn = "  method: musyn\n  options:\n    max_iter: 20\n"
+        assert musyn in text, "the flagship's synthesis section changed"
+        text = text.replace(musyn, "  method: hinf\n  options:\n")
+    base = parse_recipe(text, file=str(FLAGSHIP))
     print(f"{'n':>3} {'states':>6} {'answer':>12} {'seconds':>8}  note")
     for n in args.orders:
         weight = f"{W1}*((s+2)/(s+1))^{n}"

@@ -18,6 +18,7 @@ import control
 import numpy as np
 
 from magrobust.errors import InvalidInputError
+from magrobust.lti.plant_checks import minimal_keeping_unstable
 
 __all__ = ["PartitionedPlant", "build_plant", "normalize_blocks"]
 
@@ -349,8 +350,9 @@ def build_plant(
     delta_w, delta_z : sequence of str, optional
         The uncertainty channels, leading parts of ``w`` and ``z`` (base names allowed).
     minimal : bool, optional
-        Remove uncontrollable and unobservable modes (default).  The reduction is kept only
-        when the frequency response is unchanged.
+        Remove stable uncontrollable and unobservable modes (default); unstable or marginal
+        ones are always kept.  The reduction is kept only when the frequency response is
+        unchanged.
     name : str, optional
         Name of the resulting system.
 
@@ -470,10 +472,15 @@ def _expand(names: Sequence[str], labels: list[str]) -> list[str]:
 
 
 def _minimal(system: control.StateSpace) -> control.StateSpace:
-    """Remove uncontrollable/unobservable modes if that leaves the frequency response unchanged."""
+    """Remove stable uncontrollable/unobservable modes if the frequency response is unchanged.
+
+    An unstable or marginal mode is never removed (see
+    :func:`~magrobust.lti.plant_checks.minimal_keeping_unstable`): it stays in the plant, where
+    the stabilizability and detectability checks of the synthesis refuse it.
+    """
     if system.nstates == 0:
         return system
-    reduced = system.minreal()
+    reduced = minimal_keeping_unstable(system)
     if reduced.nstates == system.nstates:
         return system
     magnitudes = np.abs(system.poles())

@@ -24,6 +24,12 @@ from magrobust.lti.examples import (
     skogestad_distillation_plant,
 )
 from magrobust.lti.plant import PartitionedPlant
+from magrobust.lti.plant_checks import (
+    hidden_modes,
+    keeps_eigenvalues,
+    transfer_function_response,
+    unsafe_among,
+)
 from magrobust.lti.tfstring import parse_tf
 from magrobust.recipes.schema import Recipe, weight_system
 
@@ -88,7 +94,53 @@ def _proper_ss(tf: control.TransferFunction, where: str) -> control.StateSpace:
     den = np.trim_zeros(np.asarray(tf.den[0][0], float), "f")
     if num.size > den.size:
         raise InvalidInputError(f"{where}: the plant is improper (more zeros than poles)")
-    return control.ss(tf)
+    realization = control.ss(tf)
+    # control.ss realizes a transfer function minimally: a cancelled unstable pole would vanish.
+    unsafe = unsafe_among(np.roots(den))
+    if not keeps_eigenvalues(unsafe, realization.A):
+        raise InvalidInputError(
+            f"{where}: an unstable or marginal pole of {unsafe.tolist()} is cancelled by a zero "
+            "and would be lost in the state-space realization; remove the common factor"
+        )
+    points = 1j * np.logspace(-4, 4, 33)
+    expected = transfer_function_response(tf, points)[0, 0]
+    realized = realization(points)
+    if not np.allclose(realized, expected, rtol=1e-6, atol=1e-12 * np.max(np.abs(expected))):
+        raise InvalidInputError(
+            f"{where}: the state-space realization of the transfer function does not reproduce "
+            "it (coefficients too small or too far apart in scale); rescale the plant's units"
+        )
+    return realization
+
+
+def _mode_owner(recipe: Recipe, G, weights: dict, eigenvalue: complex) -> str:
+    """Recipe key of the part (plant or a weight) that has the mode ``eigenvalue``."""
+    plant_key = {"ss": "plant.A", "tf": "plant.tf", "zpk": "plant.poles"}.get(
+        recipe.plant.kind, "plant"
+    )
+    parts = [(plant_key, G)] + [(f"weights.{key}", W) for key, W in weights.items()]
+    for key, system in parts:
+        poles = np.linalg.eigvals(np.atleast_2d(control.ss(system).A)) if system.nstates else []
+        if any(abs(p - eigenvalue) <= 1e-6 * max(1.0, abs(eigenvalue)) for p in poles):
+            return key
+    return "plant"
+
+
+def _check_stabilizable(recipe: Recipe, G, weights: dict, P: PartitionedPlant) -> None:
+    """Refuse a generalized plant with a mode that u cannot move or y cannot see (PBH)."""
+    system = P.system
+    B2 = np.asarray(system.B)[:, P.nw :]
+    C2 = np.asarray(system.C)[P.nz :, :]
+    modes = hidden_modes(system.A, B2, C2)
+    if modes:
+        mode = modes[0]
+        key = _mode_owner(recipe, G, weights, mode.eigenvalue)
+        what = mode.describe("the control u", "the measurement y")
+        raise InvalidInputError(
+            f"{key}: in the generalized plant, {what}, so no controller can stabilize the "
+            "loop ((A, B2) must be stabilizable and (C2, A) detectable); make the mode "
+            "controllable and observable or remove it"
+        )
 
 
 def build_problem(recipe: Recipe) -> Problem:
@@ -132,6 +184,7 @@ def build_problem(recipe: Recipe) -> Problem:
         P = chen2009_plant(plant.a0, plant.a1, plant.b0, weights=given)
     else:
         P = fig1_plant(G, weights, name="fig1")
+    _check_stabilizable(recipe, G, weights, P)
     if recipe.uncertainty.blocks is not None:
         blocks = tuple(tuple(block) for block in recipe.uncertainty.blocks)
         try:

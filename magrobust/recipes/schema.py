@@ -35,6 +35,8 @@ import re
 from pathlib import PurePosixPath, PureWindowsPath
 from typing import Annotated, Any, Literal
 
+import control
+import numpy as np
 from pydantic import (
     AfterValidator,
     BaseModel,
@@ -47,6 +49,7 @@ from pydantic import (
 )
 
 from magrobust.errors import InvalidInputError
+from magrobust.lti.plant_checks import ZERO_GAIN_FLOOR, hidden_modes, is_numerically_zero
 from magrobust.lti.tfstring import parse_tf
 from magrobust.lti.weights import as_weight, makeweight
 
@@ -268,6 +271,38 @@ TfText = Annotated[str, Field(min_length=1, max_length=1000), AfterValidator(_ch
 Matrix = list[list[Real]]
 
 
+_ZERO_PLANT = (
+    f"gives a plant whose gain is below {ZERO_GAIN_FLOOR:g} at every frequency from 1e-6 to "
+    "1e6 rad/s (got {value}): the control would have no effect; give the plant's real gain"
+)
+_CANCELLED_POLE = (
+    "cancels the unstable or marginal pole at s = {pole} with a zero, which hides it from the "
+    "loop (no controller can stabilize it); remove the common factor or give the plant in ss form"
+)
+
+
+def _complex_text(value: complex) -> str:
+    value = complex(value)
+    return f"{value.real:.6g}" if value.imag == 0 else f"{value.real:.6g}{value.imag:+.6g}j"
+
+
+def _cancelled_unstable_poles(num, poles) -> list[complex]:
+    """Unstable or marginal poles at which the numerator vanishes (relative to its terms)."""
+    num = np.trim_zeros(np.asarray(num, dtype=float), "f")
+    poles = np.asarray(poles, dtype=complex).ravel()
+    if num.size <= 1 or poles.size == 0:
+        return []
+    floor = 100.0 * np.finfo(float).eps * float(np.max(np.abs(poles)))
+    unsafe = poles[poles.real >= -(1e-8 * np.abs(poles) + floor)]
+    powers = np.arange(num.size - 1, -1, -1)
+    found = []
+    for pole in unsafe:
+        terms = np.abs(num) * np.abs(pole) ** powers
+        if abs(np.polyval(num, pole)) <= 1e-8 * float(np.sum(terms)):
+            found.append(complex(pole))
+    return found
+
+
 class Chen2009Plant(_Model):
     """One axis of Chen, Jing & Li (2009) after the transform (31): G = b0/(s² + a1 s + a0)."""
 
@@ -283,6 +318,13 @@ class Chen2009Plant(_Model):
             raise ValueError("must be non-zero, otherwise the control has no effect")
         return value
 
+    @model_validator(mode="after")
+    def _not_numerically_zero(self):
+        G = control.tf([self.b0], [1.0, self.a1, self.a0])
+        if is_numerically_zero(G):
+            raise at("plant.b0", _ZERO_PLANT.format(value=self.b0))
+        return self
+
 
 class TfPlant(_Model):
     """A SISO plant as transfer-function text; a list is the series product of its items."""
@@ -297,6 +339,21 @@ class TfPlant(_Model):
             raise ValueError("must list 1 to 10 transfer functions")
         return value
 
+    @model_validator(mode="after")
+    def _keeps_gain_and_unstable_poles(self):
+        texts = [self.tf] if isinstance(self.tf, str) else self.tf
+        num, den = np.ones(1), np.ones(1)
+        for text in texts:
+            factor = parse_tf(text)
+            num = np.polymul(num, factor.num[0][0])
+            den = np.polymul(den, factor.den[0][0])
+        if is_numerically_zero(control.tf(num, den)):
+            raise at("plant.tf", _ZERO_PLANT.format(value=self.tf))
+        cancelled = _cancelled_unstable_poles(num, np.roots(np.trim_zeros(den, "f")))
+        if cancelled:
+            raise at("plant.tf", _CANCELLED_POLE.format(pole=_complex_text(cancelled[0])))
+        return self
+
 
 class ZpkPlant(_Model):
     """A SISO plant as zeros, poles (numbers or [re, im] pairs) and gain."""
@@ -309,6 +366,19 @@ class ZpkPlant(_Model):
         default_factory=list, max_length=50
     )
     gain: Real
+
+    @model_validator(mode="after")
+    def _keeps_gain_and_unstable_poles(self):
+        zeros = [complex(*z) if isinstance(z, list) else z for z in self.zeros]
+        poles = [complex(*p) if isinstance(p, list) else p for p in self.poles]
+        num = self.gain * np.real(np.poly(zeros)) if zeros else np.array([self.gain])
+        den = np.real(np.poly(poles)) if poles else np.array([1.0])
+        if len(num) <= len(den) and is_numerically_zero(control.tf(num, den)):
+            raise at("plant.gain", _ZERO_PLANT.format(value=self.gain))
+        cancelled = _cancelled_unstable_poles(np.real(np.poly(zeros)), np.array(poles))
+        if cancelled:
+            raise at("plant.zeros", _CANCELLED_POLE.format(pole=_complex_text(cancelled[0])))
+        return self
 
 
 class SsPlant(_Model):
@@ -337,6 +407,25 @@ class SsPlant(_Model):
             raise ValueError("every row of B must have the same length")
         if any(len(row) != n for row in self.C):
             raise ValueError("every row of C must have as many columns as A")
+        D = np.array(self.D, dtype=float).reshape(outputs, inputs)
+        if n == 0:
+            if not np.any(np.abs(D) > ZERO_GAIN_FLOOR):
+                raise at("plant.D", _ZERO_PLANT.format(value=self.D))
+            return self
+        A = np.array(self.A, dtype=float)
+        B = np.array(self.B, dtype=float).reshape(n, inputs)
+        C = np.array(self.C, dtype=float).reshape(outputs, n)
+        modes = hidden_modes(A, B, C)
+        if modes:
+            raise at(
+                "plant.A",
+                f"{modes[0].describe('B (the plant inputs)', 'C (the plant outputs)')}, so no "
+                "controller can stabilize the loop; make it controllable and observable or "
+                "remove it",
+            )
+        if is_numerically_zero(control.ss(A, B, C, D)):
+            key = "plant.B" if not np.any(B) else "plant.C" if not np.any(C) else "plant"
+            raise at(key, _ZERO_PLANT.format(value="A, B, C, D"))
         return self
 
 

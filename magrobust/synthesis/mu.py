@@ -13,8 +13,16 @@ lower bound with the perturbation Δ that proves it:
   Packard & Doyle 1993) and the Packard-Doyle power iteration, vectorized over frequency;
 * one repeated complex scalar block: μ = ρ(M) (eigen-decomposition);
 * repeated complex scalars or real blocks otherwise: the D-G LMI bound (Fan, Tits & Doyle
-  1991) with cvxpy + Clarabel, started from the complex bound, and a local search over the
-  real parameters for the lower bound.
+  1991) with Clarabel, started from the complex bound, and a local search over the real
+  parameters for the lower bound.
+
+Every bound is computed on the balanced matrix D M D⁻¹, D = diag(d_i I) one scalar per block
+(so D commutes with Δ and μ is unchanged) from Osborne balancing of the block norms run to
+convergence: badly scaled M are conditioned for the LMI solver and the local searches, and a
+commuting rescaling of M gives the same balanced matrix, so the same bounds.  The scalings
+returned certify the bounds for M itself.  Where the D-G LMI solver fails at a frequency,
+the upper bound there is the complex-μ D-scaled bound (valid, more conservative) and
+``fallback`` is True.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from magrobust.errors import InvalidInputError, SolverError
+from magrobust.errors import InvalidInputError
 from magrobust.synthesis.blocks import (
     COMPLEX_SCALAR,
     FULL,
@@ -35,10 +43,11 @@ from magrobust.synthesis.blocks import (
     scalar_d_matrices,
 )
 from magrobust.synthesis.mu_lmi import LmiUpperBound
-from magrobust.synthesis.mu_lower import certify_delta, mixed_local_search
+from magrobust.synthesis.mu_lower import certify_delta, mixed_local_search, screened_starts
 from magrobust.synthesis.mu_upper import (
     ScalarDScaleResult,
     complex_dscale_bounds,
+    osborne_start,
     power_bounds,
     scalar_dscale_upper,
     sigma_max,
@@ -85,6 +94,10 @@ class MuBounds:
         The block structure normalized to MATLAB rows.
     method : str
         ``"dscale"``, ``"spectral_radius"`` or ``"lmi"``: how the upper bound was obtained.
+    fallback : bool or ndarray (K,) of bool
+        True where the D-G LMI solver failed, so that ``upper`` is the complex-μ D-scaled
+        bound σ̄(D M D⁻¹) instead: still a certified upper bound, but more conservative for
+        real or repeated blocks.  Always False for the other methods.
     """
 
     upper: float | np.ndarray
@@ -96,6 +109,13 @@ class MuBounds:
     delta: np.ndarray
     blocks: tuple
     method: str
+    fallback: bool | np.ndarray = False
+
+
+# Osborne balancing to this change of log d per sweep: the balanced matrices of M and of a
+# commuting rescaling D M D⁻¹ then agree to about this relative accuracy.
+_BALANCE_TOL = 1e-10
+_BALANCE_SWEEPS = 500
 
 
 def mussv(M, blocks, *, tol=1e-4, method="auto", seed=0) -> MuBounds:
@@ -143,40 +163,51 @@ def mussv(M, blocks, *, tol=1e-4, method="auto", seed=0) -> MuBounds:
         result = _spectral_radius_bounds(stack, structure)
         if result is not None:
             return _finish(result, single)
-    base = complex_dscale_bounds(stack, structure, tol=tol, seed=seed)
+    # Balance: every bound below is computed for B = D_b M D_b⁻¹, D_b = diag(d_i I).
+    log_balance = osborne_start(stack, structure, sweeps=_BALANCE_SWEEPS, tol=_BALANCE_TOL)
+    bz, bw = scalar_d_matrices(structure, np.exp(log_balance))
+    balanced = bz @ stack @ np.linalg.inv(bw)
+    base = complex_dscale_bounds(balanced, structure, tol=tol, seed=seed)
     dz, dw = scalar_d_matrices(structure, np.exp(base.log_d))
     use_lmi = method == "lmi" or (method == "auto" and not (kinds <= {FULL}))
+    fallback = np.zeros(stack.shape[0], dtype=bool)
     if not use_lmi:
         lower, delta = base.lower, base.delta
         if structure.has_real:
-            lower, delta = _mixed_lower(stack, structure, base.delta)
+            lower, delta = _mixed_lower(balanced, structure, base.delta)
+        d_blocks = np.exp(base.log_d + log_balance)
         fields = dict(
             upper=base.upper,
             lower=lower,
-            dl=dz,
-            dr=dw,
+            dl=dz @ bz,
+            dr=dw @ bw,
             g=None,
             delta=delta,
-            d_blocks=np.exp(base.log_d),
+            d_blocks=d_blocks / d_blocks[:, -1:],
             method="dscale",
+            fallback=fallback,
         )
         return _finish(fields, single, structure)
-    upper, lower, delta, Dz, Dw, G = _lmi_bounds(stack, structure, base, tol)
+    upper, lower, delta, Dz, Dw, G = _lmi_bounds(balanced, structure, base, tol)
+    # Where the LMI failed (inf) the complex-μ scalar-D bound stands in, flagged.
+    fallback = ~np.isfinite(upper)
     # The LMI bound is certified by its own (D, G); keep the scalar-D bound where it is lower.
     keep = base.upper <= upper
     upper = np.where(keep, base.upper, upper)
     Dz[keep] = dz[keep] @ dz[keep]
     Dw[keep] = dw[keep] @ dw[keep]
     G[keep] = 0.0
+    # Back to M: M^H (B_z Dz B_z) M + j (M^H (B_z G B_w) - ...) ⪯ β² B_w Dw B_w.
     fields = dict(
         upper=upper,
         lower=lower,
-        dl=_sqrtm_stack(Dz),
-        dr=_sqrtm_stack(Dw),
-        g=G if structure.has_real else None,
+        dl=_sqrtm_stack(Dz) @ bz,
+        dr=_sqrtm_stack(Dw) @ bw,
+        g=bz @ G @ bw if structure.has_real else None,
         delta=delta,
         d_blocks=None,
         method="lmi",
+        fallback=fallback,
     )
     return _finish(fields, single, structure)
 
@@ -201,14 +232,16 @@ def _lmi_bounds(stack, structure: BlockStructure, base, tol):
             lower[k], delta[k] = mixed_local_search(stack[k], structure, first)
         dw_start = np.diag(np.exp(2 * base.log_d[k, structure.w_block_index()]))
         beta, dz, dw, g = solver.solve(stack[k], base.upper[k], lower[k], tol, dw_start)
-        if not np.isfinite(beta):
-            raise SolverError(f"the D-G LMI solver failed at frequency index {k}.")
-        upper[k], Dz[k], Dw[k], G[k] = beta, dz, dw, g
+        if np.isfinite(beta):
+            upper[k], Dz[k], Dw[k], G[k] = beta, dz, dw, g
+        else:  # no SDP step succeeded: the caller falls back on the scalar-D bound
+            upper[k], Dz[k], Dw[k] = np.inf, np.eye(structure.n_z), np.eye(structure.n_w)
         if structure.has_real and upper[k] > lower[k] * (1 + tol):
             more = [_project_real(structure, base.delta[k], True)]
             if lower[k] == 0:
                 more += [_random_real_start(structure, base.delta[k], rng) for _ in range(3)]
-            lo, de = mixed_local_search(stack[k], structure, more)
+            more += screened_starts(stack[k], structure, base.delta[k], rng)
+            lo, de = mixed_local_search(stack[k], structure, more, max_starts=len(more))
             if lo > lower[k]:
                 lower[k], delta[k] = lo, de
         if lower[k] > 0:
@@ -243,7 +276,8 @@ def _mixed_lower(stack, structure: BlockStructure, complex_delta):
         starts.append(_project_real(structure, complex_delta[k], False))
         starts.append(_project_real(structure, complex_delta[k], True))
         starts += [_random_real_start(structure, complex_delta[k], rng) for _ in range(2)]
-        lower[k], delta[k] = mixed_local_search(stack[k], structure, starts)
+        starts += screened_starts(stack[k], structure, complex_delta[k], rng)
+        lower[k], delta[k] = mixed_local_search(stack[k], structure, starts, len(starts))
         if lower[k] > 0:
             previous = delta[k]
     return lower, delta
@@ -308,8 +342,15 @@ def _finish(fields, single, structure=None):
     if isinstance(fields, tuple):
         fields, structure = fields
     fields = {k: v for k, v in fields.items() if not k.startswith("_")}
+    fields.setdefault("fallback", np.zeros(np.shape(fields["upper"]), dtype=bool))
+    # Both bounds are exact up to rounding; where they meet, rounding may put the lower one an
+    # ulp above: raise the upper bound (the safe side) by that rounding.
+    upper, lower = np.asarray(fields["upper"], float), np.asarray(fields["lower"], float)
+    rounding = (lower > upper) & (lower <= upper * (1 + 1e-9))
+    fields["upper"] = np.where(rounding, lower, upper)
     if single:
         fields = {k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in fields.items()}
         fields["upper"] = float(fields["upper"])
         fields["lower"] = float(fields["lower"])
+        fields["fallback"] = bool(fields["fallback"])
     return MuBounds(blocks=structure.rows, **fields)

@@ -143,9 +143,24 @@ class LmiUpperBound:
         self._settings.tol_ktratio = 1e-5
         self._settings.max_threads = 1
         self._settings.presolve_enable = False
+        # Retry settings for an SDP the first settings cannot solve (badly scaled data): looser
+        # tolerances and more equilibration; the bound stays exact, it is recomputed from (D, G).
+        self._retry = clarabel.DefaultSettings()
+        for name in ("verbose", "max_threads", "presolve_enable"):
+            setattr(self._retry, name, getattr(self._settings, name))
+        self._retry.tol_gap_rel = 1e-4
+        self._retry.tol_gap_abs = 1e-5
+        self._retry.tol_feas = 1e-5
+        self._retry.tol_ktratio = 1e-3
+        self._retry.equilibrate_max_iter = 50
+        self._retry.max_iter = 400
 
     def _solve_sdp(self, Mn, Lm, beta, ref_svec):
-        """One SDP at β (min t with the LMI ⪯ t·D_ref); returns the variable vector or None."""
+        """One SDP at β (min t with the LMI ⪯ t·D_ref); returns the variable vector or None.
+
+        Retried with looser settings when Clarabel does not converge; the last finite iterate
+        is returned even then, since only the β that its (D, G) certifies exactly is used.
+        """
         import scipy.sparse
 
         L_svec = Lm - beta**2 * self._dw_svec  # (n_var-1, len)
@@ -156,13 +171,17 @@ class LmiUpperBound:
         q = np.zeros(self.n_var)
         q[-1] = 1.0
         P = scipy.sparse.csc_matrix((self.n_var, self.n_var))
-        solver = self._clarabel.DefaultSolver(
-            P, q, scipy.sparse.csc_matrix(A), b, cones, self._settings
-        )
-        sol = solver.solve()
-        if str(sol.status) not in ("Solved", "AlmostSolved"):
-            return None
-        return np.asarray(sol.x)
+        A = scipy.sparse.csc_matrix(A)
+        last = None
+        for settings in (self._settings, self._retry):
+            sol = self._clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
+            x = np.asarray(sol.x)
+            if str(sol.status) in ("Solved", "AlmostSolved"):
+                return x
+            if x.size == self.n_var and np.all(np.isfinite(x)):
+                last = x
+        # An unconverged iterate still gives a valid bound: the caller certifies (D, G) exactly.
+        return last
 
     def scalings(self, x):
         """(Dz, Dw, G) from the variable vector."""

@@ -175,6 +175,42 @@ class _MixedParam:
         return sum(ci * E for ci, (_, E) in zip(c, self.parts, strict=True))
 
 
+def screened_starts(M, structure: BlockStructure, delta_unit, rng, samples=256, keep=3):
+    """Structured starts Δ0 for :func:`mixed_local_search` with a real eigenvalue 1 of M Δ0.
+
+    With complex M and real blocks, the destabilizing Δ are isolated points that a local
+    search finds only from nearby.  Δ(p) is sampled on the boundary of the unit box (real
+    coefficients uniform in [−1, 1], complex ones of modulus 1 with a uniform phase, full
+    blocks along ``delta_unit``'s rank-one directions); each sample is scored by the largest
+    |λ| among the eigenvalues of M Δ(p) within 5 % of the real axis, and the ``keep`` best are
+    returned scaled by 1/Re λ (a real factor, so real blocks stay real).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n_z, n_w)
+    delta_unit : ndarray, shape (n_w, n_z)
+        Structured perturbation whose full blocks give the rank-one directions.
+    rng : numpy.random.Generator
+    """
+    par = _MixedParam(structure, delta_unit)
+    basis = np.array([E for _, E in par.parts])  # (m, n_w, n_z)
+    columns = []
+    for is_real, _ in par.parts:
+        if is_real:
+            columns.append(rng.uniform(-1.0, 1.0, samples) + 0j)
+        else:
+            columns.append(np.exp(2j * np.pi * rng.uniform(0.0, 1.0, samples)))
+    coefficients = np.column_stack(columns)  # (samples, m)
+    deltas = np.einsum("si,iwz->swz", coefficients, basis)
+    lam = np.linalg.eigvals(M[None] @ deltas)
+    near_real = np.abs(lam.imag) <= 0.05 * np.abs(lam)
+    score = np.where(near_real, np.abs(lam), 0.0)
+    best_eig = np.argmax(score, axis=1)
+    best = score[np.arange(samples), best_eig]
+    order = np.argsort(-best)[:keep]
+    return [deltas[s] / lam[s, best_eig[s]].real for s in order if best[s] > 0]
+
+
 def mixed_local_search(M, structure: BlockStructure, starts, max_starts=6):
     """Smallest structured Δ found with det(I - M Δ) = 0, real on the real blocks.
 

@@ -40,7 +40,12 @@ def _batched_matvec(A, V):
 def _orthonormalize2(V):
     """Gram-Schmidt on the two columns of each V[k] (shape (K, n, 2)), in place."""
     v1, v2 = V[:, :, 0], V[:, :, 1]
-    v1 /= np.sqrt(np.sum(v1.real**2 + v1.imag**2, axis=1, keepdims=True))
+    n1 = np.sqrt(np.sum(v1.real**2 + v1.imag**2, axis=1, keepdims=True))
+    zero = n1[:, 0] == 0.0
+    if np.any(zero):  # A annihilates the first direction (A = 0, or a null vector): any other
+        v1[zero] = np.exp(0.7j * np.arange(v1.shape[1]))[None, :]
+        n1[zero] = np.sqrt(v1.shape[1])
+    v1 /= n1
     v2 -= v1 * np.sum(v1.conj() * v2, axis=1, keepdims=True)
     n2 = np.sqrt(np.sum(v2.real**2 + v2.imag**2, axis=1, keepdims=True))
     tiny = n2[:, 0] < 1e-12
@@ -124,21 +129,42 @@ class ScaledSigma:
         return sigma, grad, V
 
 
-def osborne_start(stack, structure: BlockStructure, sweeps=8):
-    """log d from Osborne balancing of the block Frobenius norms (minimizes ‖D M D⁻¹‖_F)."""
+def osborne_start(stack, structure: BlockStructure, sweeps=8, tol=0.0):
+    """log d from Osborne balancing of the block Frobenius norms (minimizes ‖D M D⁻¹‖_F).
+
+    Parameters
+    ----------
+    stack : ndarray, shape (K, n_z, n_w)
+    structure : BlockStructure
+    sweeps : int
+        Most coordinate sweeps (each minimizes exactly over one block's log d at a time).
+    tol : float
+        Stop when no log d moved by more than ``tol`` in a sweep (0: run every sweep).
+
+    Returns
+    -------
+    ndarray, shape (K, m)
+        log d, the last block's 0, clipped to ±X_LIMIT (a reducible M has no minimizer).
+    """
     m = len(structure.blocks)
     Sz = np.eye(m)[structure.z_block_index()]
     Sw = np.eye(m)[structure.w_block_index()]
-    N = np.einsum("zi,kzw,wj->kij", Sz, np.abs(stack) ** 2, Sw)
+    # Work on |M| / max|M| so that the squares neither overflow nor underflow.
+    peak = np.max(np.abs(stack), axis=(1, 2), keepdims=True)
+    magnitude = np.abs(stack) / np.where(peak > 0, peak, 1.0)
+    N = np.einsum("zi,kzw,wj->kij", Sz, magnitude**2, Sw)
     N[:, np.arange(m), np.arange(m)] = 0.0
     x = np.zeros((stack.shape[0], m))
     for _ in range(sweeps):
+        before = x.copy()
         for i in range(m):
             r = np.sum(N[:, i, :] * np.exp(2.0 * (x[:, [i]] - x)), axis=1)
             c = np.sum(N[:, :, i] * np.exp(2.0 * (x - x[:, [i]])), axis=1)
             ok = (r > 0) & (c > 0)
             x[ok, i] += 0.25 * np.log(c[ok] / r[ok])
         x = np.clip(x - x[:, [-1]], -X_LIMIT, X_LIMIT)
+        if tol > 0 and np.max(np.abs(x - before), initial=0.0) <= tol:
+            break
     return x
 
 

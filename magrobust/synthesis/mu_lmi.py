@@ -53,6 +53,15 @@ def _svec_embedded(H):
     return R[..., rows, cols] * weight
 
 
+# A (D, G) certificate counts only when two computations of its β agree to this relative
+# accuracy (or to _CERTIFICATE_ATOL of the normalized start bound 1): the generalized
+# eigenvalue of (L, Dw) and the eigenvalue of R⁻ᴴ L R⁻¹ assembled from factors (Dw = Rᴴ R).
+# On badly scaled data the D and G terms can cancel to a β² far below their size, and the two
+# then differ by factors (2.4 in a case of issue 13 B.5): the bound would be rounding noise.
+_CERTIFICATE_RTOL = 1e-6
+_CERTIFICATE_ATOL = 1e-9
+
+
 class LmiUpperBound:
     """The D-G LMI bound of one block structure, solved with Clarabel.
 
@@ -193,14 +202,34 @@ class LmiUpperBound:
         )
 
     def certified_beta(self, M, Dz, Dw, G):
-        """Smallest β with M^H Dz M + j(M^H G - G^H M) ⪯ β² Dw (inf when Dw is singular)."""
+        """Smallest β with M^H Dz M + j(M^H G - G^H M) ⪯ β² Dw, or inf.
+
+        inf when Dw is singular or when two computations of β disagree (see
+        ``_CERTIFICATE_RTOL``); otherwise the larger of the two.  M is normalized so that the
+        start bound is 1 (see :meth:`solve`), which sets the absolute tolerance.
+        """
+        Dz = 0.5 * (Dz + Dz.conj().T)
+        Dw = 0.5 * (Dw + Dw.conj().T)
         L = M.conj().T @ Dz @ M + 1j * (M.conj().T @ G - G.conj().T @ M)
         L = 0.5 * (L + L.conj().T)
         try:
-            lam = scipy.linalg.eigh(L, 0.5 * (Dw + Dw.conj().T), eigvals_only=True)[-1]
+            generalized = scipy.linalg.eigh(L, Dw, eigvals_only=True)[-1]
+            R = np.linalg.cholesky(Dw).conj().T  # Dw = Rᴴ R
+            w, U = np.linalg.eigh(Dz)
         except (np.linalg.LinAlgError, ValueError):
             return np.inf
-        return float(np.sqrt(max(lam, 0.0)))
+        Sz = (U * np.sqrt(np.maximum(w, 0.0))) @ U.conj().T
+        Y = scipy.linalg.solve_triangular(R, (Sz @ M).T, trans="T").T  # Dz^½ M R⁻¹
+        H = scipy.linalg.solve_triangular(R, M.conj().T @ G, trans="C")  # R⁻ᴴ Mᴴ G
+        H = scipy.linalg.solve_triangular(R, H.conj().T, trans="C").conj().T  # … R⁻¹
+        T = Y.conj().T @ Y + 1j * (H - H.conj().T)
+        factored = np.linalg.eigvalsh(0.5 * (T + T.conj().T))[-1]
+        betas = np.sqrt(np.maximum([generalized, factored], 0.0))
+        if not np.all(np.isfinite(betas)):
+            return np.inf
+        if betas.max() - betas.min() > _CERTIFICATE_RTOL * betas.max() + _CERTIFICATE_ATOL:
+            return np.inf
+        return float(betas.max())
 
     def solve(self, M, beta_start, beta_floor=0.0, tol=1e-4, dw_start=None, max_iter=12):
         """Minimize the certified β from ``beta_start`` (a known upper bound) downwards.

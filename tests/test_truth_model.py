@@ -366,19 +366,26 @@ def test_bad_input_is_explained(build, message):
 
 
 def test_integrator_substeps_converge_at_fourth_order():
-    # RK4 with the integrator step dividing the control period: halving the step divides the
-    # error of a torque-driven tumble by about 16 (order 4; the environment is interpolated
-    # linearly between 1 s rows, smooth enough not to spoil the order at these steps).
+    # RK4 with the integrator step dividing the control period: the observed order
+    # log2(e(h)/e(h/2)) is 4.  The order is only measurable where truncation error dominates
+    # round-off, so the body tumbles fast (about 1 rad/s: errors ~ (ω h)⁴) and both errors are
+    # asserted to lie far above round-off (~1e-15 here) before their ratio is used.  The
+    # reference run at h/32 has an error (1/32)⁴ ≈ 1e-6 times e(h), negligible.  The
+    # environment is interpolated linearly between 1 s rows, whose kinks fall on step
+    # boundaries, so it does not spoil the order.
+    initial = InitialState(q_BO=(1.0, 0.0, 0.0, 0.0), omega_BO_B_rad_s=(0.6, -0.8, 0.4))
+
     def final(step):
         scenario = chen2009_storm_scenario(
-            duration_s=200.0, integrator_step_s=step, sensors=SensorNoise(0, 0, 0)
+            duration_s=20.0, integrator_step_s=step, sensors=SensorNoise(0, 0, 0), initial=initial
         )
         return simulate(scenario, ConstantDipole([5.0, -5.0, 5.0])).omega_BN_B_rad_s[-1]
 
-    reference = final(0.0125)
+    reference = final(0.1 / 32)
     e1 = np.linalg.norm(final(0.1) - reference)
     e2 = np.linalg.norm(final(0.05) - reference)
-    assert 12 < e1 / e2 < 20
+    assert e1 > e2 > 1e-10  # truncation error ≫ round-off (measured 4.2e-8 and 2.6e-9)
+    assert np.log2(e1 / e2) == pytest.approx(4.0, abs=0.3)
 
 
 def test_a_grid_from_samples_reproduces_the_prepared_grid_run():

@@ -16,6 +16,15 @@ only on the grid. That norm is ``mu_peak``: it is certified. Every controller is
 twice — with the scalings it was designed with, and with the scalings refitted to its own
 loop — and the smaller bound counts. The iterate with the smallest certified bound is kept.
 
+The answer should not depend on rounding (BLAS kernels, the plant's state coordinates), and
+a D-K path does: near the optimum every iteration improves μ by less than the H∞ step's own
+tolerance, so where a loose iteration stops is decided by rounding.  Hence the iteration
+does not stop there: a stall (or a failed plain D step, after a halved one) tightens the H∞
+step's tolerance and back-off tenfold, twice, and the iteration goes on from the best
+iterate; a refit that certifies its controller worse than the previous scalings is redone
+with a tighter fit.  ``benchmarks/bench_musyn_reproducibility.py`` measures the spread that
+remains.
+
 Blocks partition all of P's non-control inputs and non-measurement outputs, the performance
 block included (the classic ``dksyn`` convention). Repeated complex scalar blocks are
 scaled by d_i·I (conservative but valid); real blocks (D-G-K iteration) are not supported.
@@ -43,6 +52,15 @@ from magrobust.synthesis.musyn_display import IterationDisplay
 _EXTRAPOLATION_SLACK = 0.2
 # Over-relaxed steps can overshoot; stop only after this many iterations without progress.
 _PATIENCE = 3
+# Near a D-K fixed point the improvement per iteration falls below the H∞ step's own
+# tolerance (bisection width plus back-off), and where the iteration then stops depends on
+# rounding.  Instead of stopping there, the H∞ tolerance and back-off are divided by this
+# factor (at most _TIGHTENINGS times) and the iteration goes on from the best iterate.
+_TIGHTENING_FACTOR = 10.0
+_TIGHTENINGS = 2
+# A D-scale refit that certifies its controller worse than the previous scalings is redone
+# with the fit tolerance divided by this.
+_FIT_TIGHTENING = 5.0
 
 
 @dataclass(frozen=True)
@@ -213,7 +231,7 @@ def _analyse(closed_loop, omega, blocks, d_start) -> _Analysis:
     return _Analysis(bounds.upper, bounds.lower, d_data)
 
 
-def _fit_scalings(omega, d_data, mu_upper, max_fit_order) -> tuple[MagnitudeFit, ...]:
+def _fit_scalings(omega, d_data, mu_upper, max_fit_order, fit_rel_tol) -> tuple[MagnitudeFit, ...]:
     """Fit every block's scaling except the last (fixed to 1)."""
     # Fit where μ is large: errors there raise the certified peak, elsewhere they do not.
     weight = (mu_upper / np.max(mu_upper)) ** 2 + 1e-3
@@ -224,7 +242,15 @@ def _fit_scalings(omega, d_data, mu_upper, max_fit_order) -> tuple[MagnitudeFit,
         if same:
             fits.append(fits[same[0]])
         else:
-            fits.append(fit_dscale(omega, d_data[:, index], max_order=max_fit_order, weight=weight))
+            fits.append(
+                fit_dscale(
+                    omega,
+                    d_data[:, index],
+                    max_order=max_fit_order,
+                    rel_tol=fit_rel_tol,
+                    weight=weight,
+                )
+            )
     return tuple(fits)
 
 
@@ -263,9 +289,10 @@ def musyn(
     ncon: int | None = None,
     blocks=None,
     *,
-    max_iter: int = 20,
+    max_iter: int = 40,
     rel_tol: float = 1e-3,
     max_fit_order: int = 5,
+    fit_rel_tol: float = 0.05,
     omega_rad_s=None,
     hinf_rel_tol: float = 1e-3,
     hinf_backoff: float = 0.002,
@@ -285,18 +312,28 @@ def musyn(
         MATLAB block format (see :func:`mussv`) partitioning all non-control inputs and
         non-measurement outputs; the last block is the performance block.
     max_iter : int
-        Maximum number of D-K iterations (MATLAB's ``MaxIter`` is 10; the over-relaxed D
-        step keeps improving for longer, so the default here is 20).
+        Maximum number of D-K iterations (MATLAB's ``MaxIter`` is 10).  The iteration
+        normally stops earlier, by ``rel_tol``; the bound is high (40) because stopping
+        on the iteration count, mid-way along a slowly improving path, is where rounding
+        decides the answer.
     rel_tol : float
-        Stop after three iterations that do not improve the best certified μ by this
-        fraction (MATLAB's ``TolPerf`` is 0.01; improvements of a few tenths of a percent
-        per iteration are common, hence 1e-3 here).
+        Convergence test: after three iterations that do not improve the best certified μ by
+        this fraction (or when the plain D step from the best iterate fails), the H∞ step's
+        tolerance and back-off are divided by 10 and the iteration continues from the best
+        iterate; it stops when that has happened twice (MATLAB's ``TolPerf`` is 0.01;
+        improvements of a few tenths of a percent per iteration are common, hence 1e-3).
+        Stopping only where the H∞ step is tight makes the end point depend less on
+        rounding: with a loose step, where the iteration stalls is decided by rounding.
     max_fit_order : int
         Maximum order of each D-scale fit (MATLAB: ``FitOrder`` = 5).
+    fit_rel_tol : float
+        Accepted relative error of each D-scale fit where μ peaks (``rel_tol`` of
+        :func:`fit_dscale`); the lowest order that meets it is used.
     omega_rad_s : array_like, optional
         Fixed frequency grid (rad/s); by default :func:`default_frequency_grid`.
     hinf_rel_tol, hinf_backoff : float
-        ``rel_tol`` and ``backoff`` of each :func:`hinfsyn` call.
+        ``rel_tol`` and ``backoff`` of the :func:`hinfsyn` calls until the first tightening
+        (see ``rel_tol``).
     d_extrapolation : float
         Over-relaxation of the D step. With d_best the optimal scalings of the best iterate
         and Δ the log-change that produced it, the next H∞ step uses d_best·exp(β·Δ). β grows
@@ -322,6 +359,8 @@ def musyn(
         raise InvalidInputError(f"max_fit_order must be an integer in 0…20, got {max_fit_order!r}")
     if not (0 < rel_tol < 1):
         raise InvalidInputError(f"rel_tol must lie in (0, 1), got {rel_tol!r}")
+    if not (isinstance(fit_rel_tol, int | float) and 0 < fit_rel_tol < 1):
+        raise InvalidInputError(f"fit_rel_tol must lie in (0, 1), got {fit_rel_tol!r}")
     omega = _check_grid(default_frequency_grid(P) if omega_rad_s is None else omega_rad_s)
 
     display_ = IterationDisplay(enabled=display, max_iter=max_iter)
@@ -331,13 +370,16 @@ def musyn(
     known_level = None  # norm the last controller achieves on the next scaled plant
     previous = None  # the last iterate
     stalled = 0
+    damped_for = None  # the best iterate from which a halved D step was tried
+    tightenings = 0
+    step_rel_tol, step_backoff = hinf_rel_tol, hinf_backoff
     beta = 0.0  # current over-relaxation factor: grows while it pays, halves when not
     direction = None  # log-change of the optimal scalings that produced the best iterate
     with display_:
         for iteration in range(1, max_iter + 1):
             start = time.perf_counter()
             scaled_plant = _scaled_plant(P, structure, fits, nmeas, ncon) if fits else P
-            design = _synthesize(scaled_plant, nmeas, ncon, hinf_rel_tol, hinf_backoff, known_level)
+            design = _synthesize(scaled_plant, nmeas, ncon, step_rel_tol, step_backoff, known_level)
             current = _certified_iterate(
                 P,
                 design,
@@ -350,30 +392,60 @@ def musyn(
                 iteration,
                 previous,
                 max_fit_order,
+                fit_rel_tol,
             )
             row = _history_row(current, design, time.perf_counter() - start)
             history.append(row)
             display_.add(row)
-            improved = best is None or current.mu_peak < best.mu_peak * (1 - rel_tol)
+            # Progress is measured against the H∞ step's current tolerance, down to rel_tol/10.
+            progress_tol = rel_tol / min(_TIGHTENING_FACTOR**tightenings, 10.0)
+            improved = best is None or current.mu_peak < best.mu_peak * (1 - progress_tol)
             stalled = 0 if improved else stalled + 1
+            damped = False
             if best is None or current.mu_peak < best.mu_peak:
                 if best is not None:  # the change of the optimal scalings that paid off
                     direction = np.log(current.analysis.d_data) - np.log(best.analysis.d_data)
                 best, beta = current, beta + d_extrapolation
             elif beta > 0 and direction is not None:
                 beta = beta / 2 if beta > d_extrapolation / 2 else 0.0  # backtrack
+            elif damped_for != best.iteration and best.certificate_fits is not best.refit_fits:
+                damped, damped_for = True, best.iteration  # the plain D step failed: halve it
+            elif tightenings < _TIGHTENINGS:
+                stalled = _PATIENCE  # the plain D step failed: tighten the H∞ step (below)
             else:
                 break  # even the plain D step from the best iterate failed
             if stalled >= _PATIENCE:
-                break  # no relative improvement of rel_tol for _PATIENCE iterations
+                # No relative improvement of rel_tol for _PATIENCE iterations: converged to
+                # the H∞ step's tolerance.  Tighten it, or stop when it is tight already.
+                if tightenings >= _TIGHTENINGS:
+                    break
+                tightenings += 1
+                step_rel_tol /= _TIGHTENING_FACTOR
+                step_backoff /= _TIGHTENING_FACTOR
+                stalled, beta = 0, 0.0
             fits, known_level = best.refit_fits, best.refit_mu  # the plain D step
-            if beta > 0 and direction is not None:
+            if damped:
+                # Half the plain D step: the geometric mean of the scalings the best
+                # controller was designed with and its own optimal ones.
+                designed = np.column_stack(
+                    [fit.magnitude for fit in best.certificate_fits]
+                    + [np.ones_like(omega)]
+                    * (best.analysis.d_data.shape[1] - len(best.certificate_fits))
+                )
+                d_next = np.sqrt(designed * best.analysis.d_data)
+                fits = _fit_scalings(
+                    omega, d_next, best.analysis.mu_upper, max_fit_order, fit_rel_tol
+                )
+                known_level = _certify(P, best.K, fits, structure, nmeas, ncon)[0]
+            elif beta > 0 and direction is not None:
                 # Over-relaxed D step: D-K iteration creeps along a valley; following the
                 # change of the optimal scalings that last paid off speeds it up. Too long
                 # a step (the best controller, so rescaled, loses more than the slack) is
                 # not taken.
                 d_next = np.exp(np.log(best.analysis.d_data) + beta * direction)
-                trial = _fit_scalings(omega, d_next, best.analysis.mu_upper, max_fit_order)
+                trial = _fit_scalings(
+                    omega, d_next, best.analysis.mu_upper, max_fit_order, fit_rel_tol
+                )
                 level = _certify(P, best.K, trial, structure, nmeas, ncon)[0]
                 if level <= best.mu_peak * (1 + _EXTRAPOLATION_SLACK):
                     fits, known_level = trial, level
@@ -401,14 +473,37 @@ def musyn(
 
 
 def _certified_iterate(
-    P, design, fits, omega, blocks, structure, nmeas, ncon, iteration, previous, max_fit_order
+    P,
+    design,
+    fits,
+    omega,
+    blocks,
+    structure,
+    nmeas,
+    ncon,
+    iteration,
+    previous,
+    max_fit_order,
+    fit_rel_tol,
 ) -> _Iterate:
     """Analyse a new controller and certify it with the better of two sets of scalings."""
     closed_loop = P.lft(design.K, nu=ncon, ny=nmeas)
     d_start = None if previous is None else previous.analysis.d_data
     analysis = _analyse(closed_loop, omega, blocks, d_start)
-    refit_fits = _fit_scalings(omega, analysis.d_data, analysis.mu_upper, max_fit_order)
+    refit_fits = _fit_scalings(
+        omega, analysis.d_data, analysis.mu_upper, max_fit_order, fit_rel_tol
+    )
     refit_mu, refit_scaled = _certify(P, design.K, refit_fits, structure, nmeas, ncon)
+    if fits and refit_mu > design.gamma:
+        # The refit certifies the new controller worse than the scalings it was designed
+        # with: its fit error outweighs what the H∞ step gained, and the next D step from it
+        # would fail.  A tighter fit of the same data usually recovers it.
+        tighter = _fit_scalings(
+            omega, analysis.d_data, analysis.mu_upper, max_fit_order, fit_rel_tol / _FIT_TIGHTENING
+        )
+        tighter_mu, tighter_scaled = _certify(P, design.K, tighter, structure, nmeas, ncon)
+        if tighter_mu < refit_mu:
+            refit_fits, refit_mu, refit_scaled = tighter, tighter_mu, tighter_scaled
     if fits and design.gamma <= refit_mu:
         return _Iterate(
             iteration,
@@ -452,7 +547,7 @@ def _synthesize(scaled_plant, nmeas, ncon, rel_tol, backoff, known_level) -> Hin
                 scaled_plant,
                 nmeas,
                 ncon,
-                gamma_range=(0.85 * known_level, known_level * (1 + 1e-3)),
+                gamma_range=(0.85 * known_level, known_level * (1 + rel_tol)),
                 rel_tol=rel_tol,
                 backoff=backoff,
             )

@@ -6,8 +6,10 @@
 # checks it). Everything else is printed in the paper (section V.A, Table I).
 name: chen2009_mu
 description: >-
-  D-K iteration μ-synthesis of one decoupled attitude axis (eq. 32) with the paper's weights,
-  K(z) by zero-order hold at 0.1 s, validated in the magnetic-storm scenario of section V.
+  D-K iteration μ-synthesis of one decoupled attitude axis (eq. 32) with the paper's weights
+  except a larger low-frequency gain of W2 (see assumptions), K(z) by zero-order hold at 0.1 s,
+  validated in the magnetic-storm scenario of section V. The design with the paper's W2 is
+  examples/recipes/chen2009_mu_paper_weights.yaml.
 source: Chen, Jing & Li (2009), section V.A and Table I
 
 assumptions:
@@ -16,12 +18,27 @@ assumptions:
     reason: >-
       The paper prints the weights but not the figure. Multiplicative actuator uncertainty,
       disturbance at the plant input and noise on the measurement reproduce the printed
-      K(s)'s order (5) and its W1/W2/Wunc poles and zeros. Its consequence: W2 weights the
-      error little at low frequency, and the synthesized K(s) has DC gain +16.7 (the printed
-      one -0.20), so b0 K(0) cancels 89 % of a0. The storm run recovers the pitch axis but
-      leaves the pitch angle itself 52° off at 35,000 s, where the printed K(z) in the same
-      loop settles it within 0.4° (python examples/chen2009_table1.py --own-mu; 23°-30°
-      against 0.5° from three random tumbles).
+      K(s)'s order (5) and its W1/W2/Wunc poles and zeros.
+  - key: weights.W2
+    reason: >-
+      Changed from the printed (356 s + 0.356)/(s + 0.12): the zero moves from 0.001 to
+      0.0169 rad/s, so the DC gain rises from 2.97 to 50; the pole and the high-frequency gain
+      356 are the paper's, and above 0.1 rad/s the weight changes by less than 1.5 %. Why: in
+      the assumed Fig. 1 the uncontrolled weighted attitude error at DC, W2(0) G(0) W0, is
+      0.048 with the printed W2, far below the μ level, so D-K is free to cancel the
+      transform's stiffness: its K(s) has DC gain +16.7, and in flight (where b0 μ acts at
+      gain 1, twice the design's nominal Wact = 0.5) b0 K(0) cancels 89 % of a0, the loop's
+      slowest pole moves from -0.022 to -0.00065 rad/s (design units) and the storm run ends
+      with the pitch angle 52° off (examples/recipes/chen2009_mu_paper_weights.yaml). With
+      W2(0) = 50 that error is 0.80, comparable to μ: measured, μ stays below 1 (about 0.94;
+      W2(0) = 66.7 loses μ < 1), K(0) is about +3.9, b0 K(0) = 0.21 a0, the slowest flight
+      pole -0.012 (printed K(z): -0.016), and the storm run (seed 2009) ends with all three
+      angles inside ±20° and stays there (python examples/chen2009_table1.py --own-mu).
+      The default tumble starts acquisition with the pitch axis 158° from its target, a
+      marginal case for every feedback-linearizing law here: W2(0) from 33 to 50 recovers
+      it, 54 and 58 do not (nor does the quasi-PD, K = 0), so W2(0) is not tuned to it;
+      from eight random tumbles the choice recovers seven (printed K(z): six) and is faster
+      with less energy than the printed K(z) in all six where both recover (README.md).
   - key: plant.a0
     reason: >-
       Transform (31) coefficients are not printed. a0 and a1 put the poles of G(s) at -5 and
@@ -30,14 +47,15 @@ assumptions:
     reason: See plant.a0.
   - key: plant.b0
     reason: >-
-      Not printed. 0.006 is the round value for which the D-K iteration ends, like the
-      paper's, just below mu = 1 with a 5th-order controller (b0 = 0.01 gives mu = 1.45).
-      The printed K(s) agrees: in this interconnection its mu peak equals the printed
-      gamma 0.99863 at b0 = 0.00577. Its consequence: the loop gain |b0 K/(s^2 + a1 s + a0)|
-      then stays below 0.18 at every frequency, so K changes the quasi-PD loop by at most
-      about 20 %. In the storm survey (8 tumbles, 5 bandwidths) the mu row recovers within
-      13 % of the quasi-PD's time in all 31 runs where both recover; Table I has mu 30 %
-      faster.
+      Not printed. 0.006 is the round value for which the D-K iteration with the paper's
+      weights ends, like the paper's, just below mu = 1 with a 5th-order controller
+      (b0 = 0.01 gives mu = 1.45). The printed K(s) agrees: in this interconnection its mu
+      peak equals the printed gamma 0.99863 at b0 = 0.00577. Its consequence: the printed
+      K's loop gain |b0 K/(s^2 + a1 s + a0)| then stays below 0.18 at every frequency, so it
+      changes the quasi-PD loop by at most about 20 % (in the storm survey, 8 tumbles and 5
+      bandwidths, the printed K(z) recovers within 13 % of the quasi-PD's time in all 31
+      runs where both recover; Table I has mu 30 % faster). This design's K (W2 below)
+      keeps the loop gain below about 0.2 too.
   - key: validation.scenarios[0].orbit.epoch
     reason: The paper says "IGRF 2005" but gives no date; the start of 2005 is taken.
   - key: validation.scenarios[0].initial.euler_BO_deg
@@ -97,13 +115,13 @@ plant:
   a1: 5.02247
   b0: 0.006
 
-# Section V.A, as printed.
+# Section V.A, as printed, except W2's zero (0.356 -> 6: DC gain 2.97 -> 50; see assumptions).
 weights:
   W0: "0.3"
   Wn: "0.001"
   W1: "(67.003*s + 0.2680)/(s + 0.4)"
   Wact: "0.5"
-  W2: "(356*s + 0.356)/(s + 0.12)"
+  W2: "(356*s + 6)/(s + 0.12)"
   Wunc: "0.3/(50*s + 1)"
 
 synthesis:

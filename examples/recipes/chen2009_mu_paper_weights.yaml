@@ -1,0 +1,188 @@
+# The flagship design (designs/chen2009_mu.yaml) with the weights exactly as printed in
+# Chen, Jing & Li (2009), "Attitude Recovery for Microsatellite via Magnetic Torque".
+# Kept as a second recipe to show why the paper's weights, in the assumed Fig. 1, do not
+# give a controller that flies: μ < 1 is certified, but the storm run ends with the pitch
+# angle far outside ±20° (its gate fails honestly; `magrobust design` exits 1 on it).
+#
+# Where the paper is silent, the choice is stated in `assumptions:` below (machine-readable:
+# the report lists them; an entry with `key:` must repeat that recipe value, the loader
+# checks it). Everything else is printed in the paper (section V.A, Table I).
+name: chen2009_mu_paper_weights
+description: >-
+  D-K iteration μ-synthesis of one decoupled attitude axis (eq. 32) with the paper's weights
+  as printed, K(z) by zero-order hold at 0.1 s, validated in the magnetic-storm scenario of
+  section V; the flight failure it shows is why designs/chen2009_mu.yaml changes W2.
+source: Chen, Jing & Li (2009), section V.A and Table I
+
+assumptions:
+  - topic: interconnection
+    value: Fig. 1 as documented in magrobust.chen2009_plant
+    reason: >-
+      The paper prints the weights but not the figure. Multiplicative actuator uncertainty,
+      disturbance at the plant input and noise on the measurement reproduce the printed
+      K(s)'s order (5) and its W1/W2/Wunc poles and zeros. Its consequence, measured: W2
+      weights the error little at low frequency (the uncontrolled weighted error at DC,
+      W2(0) G(0) W0 = 0.048, is far below the μ level), and the synthesized K(s) has DC gain
+      about +16.7 (the printed one -0.20). In flight b0 μ acts at gain 1, twice the design's
+      nominal Wact = 0.5, so b0 K(0) cancels 89 % of a0 and the loop's slowest pole moves
+      from -0.022 to -0.00065 rad/s in design units (a time constant of about 24,000 s after
+      the frequency scaling). The storm run (seed 2009) recovers the pitch axis at about
+      3.06e4 s but leaves the pitch angle 52° off at 35,000 s, still creeping, where the
+      printed K(z) in the same loop settles it within 0.4° (python
+      examples/chen2009_table1.py --own-mu).
+  - key: plant.a0
+    reason: >-
+      Transform (31) coefficients are not printed. a0 and a1 put the poles of G(s) at -5 and
+      -0.02247, two zeros of the printed K(s) (H-infinity controllers cancel stable plant poles).
+  - key: plant.a1
+    reason: See plant.a0.
+  - key: plant.b0
+    reason: >-
+      Not printed. 0.006 is the round value for which the D-K iteration ends, like the
+      paper's, just below mu = 1 with a 5th-order controller (b0 = 0.01 gives mu = 1.45).
+      The printed K(s) agrees: in this interconnection its mu peak equals the printed
+      gamma 0.99863 at b0 = 0.00577. Its consequence: the loop gain |b0 K/(s^2 + a1 s + a0)|
+      then stays below 0.18 at every frequency, so K changes the quasi-PD loop by at most
+      about 20 %. In the storm survey (8 tumbles, 5 bandwidths) the mu row recovers within
+      13 % of the quasi-PD's time in all 31 runs where both recover; Table I has mu 30 %
+      faster.
+  - key: validation.scenarios[0].orbit.epoch
+    reason: The paper says "IGRF 2005" but gives no date; the start of 2005 is taken.
+  - key: validation.scenarios[0].initial.euler_BO_deg
+    reason: >-
+      The initial tumble is not printed. A large attitude error on every axis (roll 60°,
+      pitch -50°, yaw 135°), as in magrobust.sim.chen2009_storm_scenario.
+  - key: validation.scenarios[0].initial.omega_BO_B_deg_s
+    reason: Not printed; a 5.4 °/s tumble, as in magrobust.sim.chen2009_storm_scenario.
+  - key: validation.scenarios[0].initial.h_wheel_N_m_s
+    reason: >-
+      The wheel is stopped when the tumble starts; the paper's sequence (section II) spins it
+      up to 0.4 N m s first.
+  - key: validation.spacecraft.wheel_nominal_momentum_N_m_s
+    reason: >-
+      The paper gives the bias magnitude 0.4 N m s, not its sign. With +0.4 along y_B (the
+      negative orbit normal once captured) the momentum bias gives roll/yaw a negative
+      stiffness -h n in the orbital frame, and by the Kelvin-Tait-Chetaev theorem damping
+      the relative rate then destabilizes the attitude; -0.4 (momentum along the positive
+      orbit normal) makes it stiff (examples/chen2009_table1.py).
+  - key: validation.frequency_scale
+    reason: >-
+      The paper's transform puts the fast pole of G(s) at 5 rad/s, which would need about
+      1 N m; the torquers give about 1e-4 N m. The flight controller is the design with
+      s -> s/0.064 (mu and gamma unchanged when the weights scale alike), which puts that
+      pole at the nutation frequency h/sqrt(Ix Iz) = 0.32 rad/s.
+  - key: validation.sequence
+    reason: >-
+      The paper gives no switching criteria for spin-up -> detumbling -> acquisition. Spin-up
+      ends within 1 % of 0.4 N m s (wheel loop 0.2 1/s, 0.01 N m); B-dot with gain 5e6
+      A m² s/T; acquisition starts once the transverse relative rate has stayed below
+      0.5 °/s for 300 s (magrobust.sim.fsw.RecoverySequence defaults).
+  - key: validation.scenarios[0].recovery
+    reason: >-
+      No recovery criterion is printed. Table I's terminal errors, each with one component
+      at 19.93°-19.99°, suggest the clock stopped when all three angles entered ±20°
+      (examples/chen2009_table1.py reports that time too). Here a stricter one that counts
+      only a lasting recovery: pitch axis within 10° of the negative orbit normal and
+      relative rate below 0.05 °/s, held for at least 10 min until the end of the run.
+  - key: validation.scenarios[0].storm.correlation_time_s
+    reason: >-
+      The paper gives only the 40 %–80 % bounds; a seeded random profile with knots every
+      30 min stays inside them.
+  - key: validation.scenarios[0].seeds
+    reason: One seed (storm profile and sensor noise); the paper shows a single run.
+  - key: validation.spacecraft.inertia_B_kg_m2
+    reason: >-
+      The paper prints Ixy, Ixz, Iyz without a sign convention; the textbook one
+      (off-diagonal entries -Ixy, -Ixz, -Iyz) is used.
+  - key: discretization.method
+    reason: >-
+      The paper says only "discretization with sampling time 0.1 s"; zero-order hold
+      reproduces the printed K(z) from the printed K(s) (tests/test_discretize.py).
+
+plant:
+  kind: chen2009
+  a0: 0.11235
+  a1: 5.02247
+  b0: 0.006
+
+# Section V.A, as printed.
+weights:
+  W0: "0.3"
+  Wn: "0.001"
+  W1: "(67.003*s + 0.2680)/(s + 0.4)"
+  Wact: "0.5"
+  W2: "(356*s + 0.356)/(s + 0.12)"
+  Wunc: "0.3/(50*s + 1)"
+
+synthesis:
+  method: musyn
+  options:
+    max_iter: 20
+    rel_tol: 1.0e-3
+
+discretization:
+  Ts_s: 0.1
+  method: zoh
+
+# The magnetic-storm scenario of section V.A. Printed: the spacecraft (30 kg, inertia,
+# remanence <= 0.1 A m², 10 A m² torquers, 0.4 N m s bias), the orbit, IGRF 2005 degree 10,
+# the field at 40 %–80 % per body axis, the disturbances, J2–J4/drag/Sun/Moon, the 3σ sensor
+# noises. Not printed (see assumptions): epoch, initial tumble, wheel state, recovery
+# criterion, storm time profile, duration, seed.
+validation:
+  spacecraft:
+    mass_kg: 30.0
+    # I = [[Ix, -Ixy, -Ixz], [-Ixy, Iy, -Iyz], [-Ixz, -Iyz, Iz]] with the printed
+    # Ixy = 0.12, Ixz = 0.13, Iyz = -0.16 (textbook sign convention, kg m²)
+    inertia_B_kg_m2:
+      - [1.2, -0.12, -0.13]
+      - [-0.12, 1.6, 0.16]
+      - [-0.13, 0.16, 1.3]
+    max_dipole_A_m2: 10.0
+    wheel_nominal_momentum_N_m_s: -0.4   # sign: see assumptions
+  frequency_scale: 0.064                 # see assumptions
+  sequence:
+    enabled: true
+    bdot_gain_A_m2_s_T: 5.0e6
+    wheel_gain_per_s: 0.2
+    max_wheel_torque_N_m: 0.01
+    spin_up_tolerance: 0.01
+    detumble_rate_threshold_deg_s: 0.5
+    detumble_dwell_s: 300.0
+  scenarios:
+    - name: storm
+      orbit: {a_m: 6743140.0, e: 0.0126, i_deg: 40.0, raan_deg: 90.0, argp_deg: 55.0,
+              nu_deg: 35.0, epoch: 2005.0}
+      duration_s: 35000.0        # covers the paper's slowest recovery (2.867e4 s)
+      control_period_s: 0.1
+      field_model: igrf
+      igrf_degree: 10
+      perturbations: [J2, J3, J4, drag, sun, moon]
+      storm: {mode: random, min_factor: 0.4, max_factor: 0.8, correlation_time_s: 1800.0}
+      disturbances: {gravity_gradient: true, aerodynamic: true, residual_dipole: true}
+      sensors: {attitude_3sigma_deg: 0.05, rate_3sigma_deg_s: 0.005, magnetometer_3sigma_T: 2.0e-8}
+      initial:
+        euler_BO_deg: [60.0, -50.0, 135.0]      # roll, pitch, yaw (3-2-1) of B from O
+        omega_BO_B_deg_s: [3.0, -4.0, 2.0]
+        h_wheel_N_m_s: 0.0                      # the sequence starts with the spin-up
+      recovery: {pitch_axis_tolerance_deg: 10.0, rate_tolerance_deg_s: 0.05, min_dwell_s: 600.0}
+      seeds: [2009]
+      decimation: 10
+
+# The certified μ below 1 (robust performance), and the mission: recovered and the three
+# attitude angles inside ±20° at the end of the storm run. This recipe fails the second.
+# γ, the H-infinity norm of the unscaled closed loop, is not this μ design's criterion.
+gate:
+  gamma_max: null
+  mu_peak_max: 1.0
+  simulations:
+    require_recovery: true
+    terminal_attitude_error_deg_max: 20.0
+
+quick:
+  max_iter: 4
+  duration_s: 600.0
+
+report:
+  title: μ-synthesis attitude recovery (Chen, Jing & Li 2009)
+  paper_comparison: chen2009_table1

@@ -10,8 +10,13 @@ its own random initial tumble and sensor noise).
 ``--tumbles N`` repeats the comparison from ``N`` seeded random initial tumbles (attitude
 uniform over SO(3), the default's 5.4 °/s rate in a random direction), so that the verdict
 does not rest on one arbitrary initial state, and counts how often each ordering holds.
-``--own-mu`` adds a fourth row, magrobust's own μ controller (``designs/chen2009_mu.yaml``
-synthesized by D-K iteration, scaled and discretized like the printed K(z)) in the same loop.
+``--own-mu`` adds two rows, magrobust's own μ controllers synthesized by D-K iteration,
+scaled and discretized like the printed K(z), in the same loop: the flagship
+(``designs/chen2009_mu.yaml``, W2 with DC gain 50) and the same design with the paper's W2
+(``examples/recipes/chen2009_mu_paper_weights.yaml``); it then prints README.md's table of
+the flagship beside the printed K(z): recovery time, energy to recovery and to the end,
+terminal attitude error, saturation duty per torquer and when the ±20° box was entered for
+good.
 ``--sigmas a,b,...`` runs that comparison at several design bandwidth scales σ (the one
 choice that sets the gains of all three laws) and, with ``--plot``, draws it against σ.
 
@@ -56,8 +61,8 @@ Choices (the paper prints none of these), identical for the three controllers:
   0.4–0.8 with 30 min knots; seed 2009).
 
 Usage: ``python examples/chen2009_table1.py [--duration 35000] [--seed 2009]
-[--processes 2] [--own-mu] [--sweep] [--tumbles N] [--sigmas 0.064] [--plot DIR]
-[--out FILE]``.
+[--processes 2] [--own-mu] [--sweep] [--tumbles N] [--tumble-seed 1] [--sigmas 0.064]
+[--plot DIR] [--out FILE]``.
 """
 
 from __future__ import annotations
@@ -103,10 +108,16 @@ PAPER_TABLE_I = {
     )
 }
 
-#: Label of magrobust's own μ controller (``--own-mu``), and the Table I row it is set beside.
+#: Labels of magrobust's own μ controllers (``--own-mu``): the flagship and the same design
+#: with the paper's W2; both are set beside Table I's μ row.
 OWN_MU_LABEL = "mu (magrobust)"
-PAPER_ROW = {OWN_MU_LABEL: "mu-synthesis"}
-FLAGSHIP_RECIPE = Path(__file__).resolve().parents[1] / "designs" / "chen2009_mu.yaml"
+PAPER_WEIGHTS_LABEL = "mu (paper W2)"
+PAPER_ROW = {OWN_MU_LABEL: "mu-synthesis", PAPER_WEIGHTS_LABEL: "mu-synthesis"}
+ROOT = Path(__file__).resolve().parents[1]
+FLAGSHIP_RECIPE = ROOT / "designs" / "chen2009_mu.yaml"
+PAPER_WEIGHTS_RECIPE = ROOT / "examples" / "recipes" / "chen2009_mu_paper_weights.yaml"
+#: Recipe of each own-μ row.
+OWN_MU_RECIPES = {OWN_MU_LABEL: FLAGSHIP_RECIPE, PAPER_WEIGHTS_LABEL: PAPER_WEIGHTS_RECIPE}
 #: Wheel bias along y_B (N m s); the sign is discussed in the module docstring.
 WHEEL_BIAS_N_M_S = -0.4
 #: Frequency scale of the paper's μ design (module docstring).
@@ -148,22 +159,22 @@ class _Factory:
         elif self.label == "quasi-PD":
             inner = QuasiPDController(d["zeta"], d["omega_n_rad_s"], model=model)
         else:
-            K = d["K_magrobust"] if self.label == OWN_MU_LABEL else d["K"]
+            K = d["own"][self.label] if self.label in OWN_MU_RECIPES else d["K"]
             inner = MuController(K, d["a0"], d["a1"], d["b0"], model=model)
         return RecoverySequence(inner, wheel_nominal_momentum_N_m_s=self.bias)
 
 
 def magrobust_mu_controller(
-    sigma: float = SIGMA, control_period_s: float = CONTROL_PERIOD_S
+    sigma: float = SIGMA, control_period_s: float = CONTROL_PERIOD_S, recipe=FLAGSHIP_RECIPE
 ) -> control.StateSpace:
-    """magrobust's own μ controller: ``designs/chen2009_mu.yaml`` synthesized by D-K iteration
-    (the paper's weights), frequency-scaled by ``sigma`` and discretized (zoh) like the
-    printed one in :func:`scaled_mu_design`.
+    """magrobust's own μ controller: ``recipe`` (default the flagship,
+    ``designs/chen2009_mu.yaml``) synthesized by D-K iteration, frequency-scaled by ``sigma``
+    and discretized (zoh) like the printed one in :func:`scaled_mu_design`.
     """
     from magrobust.lti.scaling import frequency_scale
     from magrobust.pipeline.run import run_design
 
-    design = run_design(FLAGSHIP_RECIPE, progress=False, simulate=False)
+    design = run_design(recipe, progress=False, simulate=False)
     K_s = frequency_scale(design.controller_continuous, sigma)
     return c2d(K_s, control_period_s, method="zoh")
 
@@ -173,19 +184,47 @@ def table_cases(
 ):
     """The Table I runs of ``scenario`` as campaign cases (same everything but the law).
 
-    The paper's three laws; with ``own_mu`` a fourth, :data:`OWN_MU_LABEL`, flies
-    :func:`magrobust_mu_controller` in place of the printed K(z).
+    The paper's three laws; with ``own_mu`` two more, :data:`OWN_MU_LABEL` and
+    :data:`PAPER_WEIGHTS_LABEL`, fly :func:`magrobust_mu_controller` of their recipes
+    (:data:`OWN_MU_RECIPES`) in place of the printed K(z).
     """
     design = scaled_mu_design(sigma)
     labels = list(PAPER_TABLE_I)
     if own_mu:
-        design["K_magrobust"] = magrobust_mu_controller(sigma)
-        labels.append(OWN_MU_LABEL)
+        design["own"] = {
+            label: magrobust_mu_controller(sigma, recipe=recipe)
+            for label, recipe in OWN_MU_RECIPES.items()
+        }
+        labels += list(OWN_MU_RECIPES)
     extra = {} if spacecraft is None else {"spacecraft": spacecraft}
     return [
         CampaignCase(scenario, _Factory(label, design, bias_N_m_s), label=label, **extra)
         for label in labels
     ]
+
+
+def saturation_duty(result, max_dipole_A_m2: float = 10.0) -> list:
+    """Per torquer (x, y, z), the fraction of the stored ticks with the dipole at its limit.
+
+    The stored ticks are every ``decimation``-th control tick (10 in the storm scenario), all
+    even, i.e. ticks on which the torquers act (the magnetometer has the odd ones), so this
+    is the fraction of the torquer ticks of the whole run at ``±max_dipole_A_m2`` (within
+    1e-9 relative: the allocation scales the dipole so that its largest component is at the
+    limit).
+    """
+    dipole = np.abs(np.asarray(result.histories["dipole_B_A_m2"]))
+    return [float(v) for v in np.mean(dipole >= max_dipole_A_m2 * (1.0 - 1e-9), axis=0)]
+
+
+def box_held_from(result, box_deg: float = EULER_BOX_DEG):
+    """Start (s) of the final stretch with roll, pitch and yaw all within ±``box_deg`` up to
+    the end of the run (stored samples), or None when the run does not end inside."""
+    t_s, euler = result.histories["t_s"], result.histories["euler_BO_deg"]
+    inside = np.all(np.abs(euler) <= box_deg, axis=1)
+    if not inside[-1]:
+        return None
+    outside = np.flatnonzero(~inside)
+    return float(t_s[0 if outside.size == 0 else outside[-1] + 1])
 
 
 def _row(case, result) -> dict:
@@ -198,6 +237,8 @@ def _row(case, result) -> dict:
         "terminal_rate_error_deg_s": [float(v) for v in result.terminal_rate_error_deg_s],
         "acquisition_start_s": next((t for t, p in result.events if p == "acquisition"), None),
         "paper_box_entry": result.euler_box_entry(),
+        "box_held_from_s": box_held_from(result),
+        "saturation_duty": saturation_duty(result),
         "wall_time_s": result.wall_time_s,
     }
 
@@ -207,8 +248,8 @@ def run(
 ) -> dict:
     """Simulate the controllers; rows (ours with the paper's) and the campaign wall time.
 
-    With ``own_mu`` the table has a fourth row, magrobust's own μ controller (compared with
-    the paper's μ row).
+    With ``own_mu`` the table has two more rows, magrobust's own μ controllers (compared
+    with the paper's μ row).
     """
     scenario = chen2009_storm_scenario(duration_s=duration_s, seed=seed)
     campaign = run_campaign(table_cases(scenario, own_mu=own_mu), processes=processes)
@@ -283,18 +324,21 @@ def tumble_comparison(
     seed: int = 2009,
     processes: int = 2,
     sigmas=(SIGMA,),
+    own_mu: bool = False,
+    tumble_seed: int = 1,
 ) -> list:
-    """Table I from each of :func:`random_tumbles` ``(count)``, at each design bandwidth σ.
+    """Table I from each of :func:`random_tumbles` ``(count, tumble_seed)``, at each σ.
 
     Rows carry ``tumble`` (index) and ``sigma``; every σ in ``sigmas`` scales the three laws
     alike (:func:`scaled_mu_design`), so that a survey shows how the comparison depends on
-    the one choice that sets all their gains.
+    the one choice that sets all their gains.  ``own_mu`` adds the own μ rows of
+    :func:`table_cases`.
     """
     cases, keys = [], []
-    for index, initial in enumerate(random_tumbles(count)):
+    for index, initial in enumerate(random_tumbles(count, tumble_seed)):
         scenario = chen2009_storm_scenario(duration_s=duration_s, seed=seed, initial=initial)
         for sigma in sigmas:
-            for case in table_cases(scenario, sigma=sigma):
+            for case in table_cases(scenario, sigma=sigma, own_mu=own_mu):
                 cases.append(case)
                 keys.append((index, sigma))
     campaign = run_campaign(cases, processes=processes, progress=True)
@@ -356,6 +400,35 @@ def print_table(rows, wall_time_s=None) -> None:
         print(f"campaign wall time {wall_time_s:.1f} s")
 
 
+#: Rows of :func:`print_own_mu_table` and their names there.
+OWN_MU_TABLE_ROWS = {
+    "mu-synthesis": "printed K(z)",
+    OWN_MU_LABEL: "flagship K (designs/chen2009_mu.yaml)",
+    PAPER_WEIGHTS_LABEL: "paper-W2 K (examples/recipes/)",
+}
+
+
+def print_own_mu_table(rows) -> None:
+    """README.md's table: the own μ controllers beside the printed K(z), as Markdown."""
+    print("| μ controller | recovered at (s) | J to recovery | J to the end "
+          "| terminal roll, pitch, yaw (°) | inside ±20° from (s) "
+          "| saturation duty x, y, z |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    by_label = {row["controller"]: row for row in rows}
+    for label, name in OWN_MU_TABLE_ROWS.items():
+        row = by_label.get(label)
+        if row is None:
+            continue
+        attitude = ", ".join(f"{v:.2f}" for v in row["terminal_attitude_error_deg"])
+        duty = ", ".join(f"{100 * v:.1f} %" for v in row["saturation_duty"])
+        held = row["box_held_from_s"]
+        print(
+            f"| {name} | {_fmt(row['recovery_time_s'], '.5g')} | {row['energy']:.4g} "
+            f"| {row['energy_total']:.4g} | {attitude} "
+            f"| {'not at the end' if held is None else format(held, '.5g')} | {duty} |"
+        )
+
+
 def print_sweep(rows) -> None:
     """Median and range of recovery time and energy per (storm factor, inertia, controller)."""
     print(f"{'storm':>5s} {'inertia':>7s} {'controller':14s} {'recovered':>9s} "
@@ -377,6 +450,44 @@ def print_sweep(rows) -> None:
                 f"{spread:>32s} "
                 f"{np.median(energies):.3g} [{min(energies):.3g}, {max(energies):.3g}]"
             )
+
+
+def print_own_mu_tumbles(rows) -> None:
+    """Per tumble: the printed K(z) beside the own μ controllers; counts of what held."""
+    labels = [label for label in OWN_MU_TABLE_ROWS if any(r["controller"] == label for r in rows)]
+    print("tumble  " + "  ".join(f"{OWN_MU_TABLE_ROWS[label][:12]:>36s}" for label in labels))
+    flown = {label: 0 for label in labels}
+    better = both = 0
+    for index in sorted({row["tumble"] for row in rows}):
+        by_label = {r["controller"]: r for r in rows if r["tumble"] == index}
+        cells = []
+        for label in labels:
+            row = by_label[label]
+            ok = row["recovery_time_s"] is not None and row["box_held_from_s"] is not None
+            flown[label] += ok
+            cells.append(
+                f"{_fmt(row['recovery_time_s'], '.0f'):>6s} s {row['energy']:.3g} "
+                f"{'in ±20°' if ok else 'FAILED':>8s} "
+                f"{[round(v, 1) for v in row['terminal_attitude_error_deg']]}"[:36].rjust(36)
+            )
+        print(f"{index:6d}  " + "  ".join(cells))
+        printed, own = by_label["mu-synthesis"], by_label.get(OWN_MU_LABEL)
+        if own is not None and None not in (printed["recovery_time_s"], own["recovery_time_s"]):
+            both += 1
+            better += (
+                own["recovery_time_s"] <= printed["recovery_time_s"]
+                and own["energy"] <= printed["energy"]
+            )
+    total = len({row["tumble"] for row in rows})
+    print(
+        "recovered and inside ±20° at the end: "
+        + ", ".join(f"{OWN_MU_TABLE_ROWS[label]} {flown[label]}/{total}" for label in labels)
+    )
+    if OWN_MU_LABEL in labels:
+        print(
+            f"flagship at least as fast and as frugal as the printed K(z) in {better} of the "
+            f"{both} tumbles where both recover"
+        )
 
 
 def print_tumbles(rows) -> None:
@@ -504,10 +615,14 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--own-mu",
         action="store_true",
-        help="add magrobust's own synthesized μ controller to the table (designs/chen2009_mu.yaml)",
+        help="add magrobust's own synthesized μ controllers (the flagship and the paper-W2 "
+        "design) and print them beside the printed K(z)",
     )
     parser.add_argument(
         "--tumbles", type=int, default=0, help="also compare from N random initial tumbles"
+    )
+    parser.add_argument(
+        "--tumble-seed", type=int, default=1, help="seed of the random tumbles (default 1)"
     )
     parser.add_argument(
         "--sigmas",
@@ -520,6 +635,8 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     table = run(args.duration, args.seed, args.processes, own_mu=args.own_mu)
     print_table(table["rows"], table["wall_time_s"])
+    if args.own_mu:
+        print_own_mu_table(table["rows"])
     output = {"table": table}
     if args.sweep:
         output["sweep"] = sweep(duration_s=args.duration, processes=args.processes)
@@ -527,9 +644,12 @@ def main(argv=None) -> int:
     if args.tumbles:
         sigmas = tuple(float(value) for value in args.sigmas.split(","))
         output["tumbles"] = tumble_comparison(
-            args.tumbles, args.duration, args.seed, args.processes, sigmas
-        )
+            args.tumbles, args.duration, args.seed, args.processes, sigmas, args.own_mu,
+            args.tumble_seed,
+        )  # fmt: skip
         print_tumbles(output["tumbles"])
+        if args.own_mu:
+            print_own_mu_tumbles([r for r in output["tumbles"] if r["sigma"] == sigmas[0]])
     if args.plot:
         for path in save_plots(output, args.plot):
             print(f"wrote {path}")

@@ -16,6 +16,7 @@ from __future__ import annotations
 import importlib.util
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -127,21 +128,39 @@ def test_energy_ordering_of_table_i(tables, name):
     assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
 
 
-def test_own_mu_row_flies_magrobusts_synthesized_controller_beside_the_papers_mu_row():
-    # --own-mu: the flagship recipe's D-K controller (5 states, certified μ 0.8897 <
-    # the paper's γ 0.9986, tests/test_pipeline.py) in place of the printed K(z).
+def test_own_mu_rows_fly_magrobusts_synthesized_controllers_beside_the_papers_mu_row():
+    # --own-mu: the flagship recipe's D-K controller and the same design with the paper's W2
+    # (examples/recipes/chen2009_mu_paper_weights.yaml) in place of the printed K(z).
     K = table1.magrobust_mu_controller()
     printed = table1.scaled_mu_design()["K"]
     assert (K.nstates, K.dt) == (5, 0.1)
     # DC gain of the printed K(s) (Chen et al. 2009, §V.A): −7.9542·5·0.4·0.02247·9.971e−4 /
-    # (4.989·0.577·0.3081·0.1·0.02001) = −0.2008, kept by the scaling and the zoh; magrobust's
-    # own K has a positive DC gain (+16.7, the recipe's interconnection assumption).
+    # (4.989·0.577·0.3081·0.1·0.02001) = −0.2008, kept by the scaling and the zoh.
     assert float(np.real(printed(1.0))) == pytest.approx(-0.2008, rel=1e-3)
-    assert float(np.real(K(1.0))) > 0.0
     table = table1.run(duration_s=20.0, processes=1, own_mu=True)
     rows = {row["controller"]: row for row in table["rows"]}
-    assert list(rows) == [*table1.PAPER_TABLE_I, table1.OWN_MU_LABEL]
-    assert rows[table1.OWN_MU_LABEL]["paper"] == table1.PAPER_TABLE_I["mu-synthesis"]
+    assert list(rows) == [*table1.PAPER_TABLE_I, *table1.OWN_MU_RECIPES]
+    for label in table1.OWN_MU_RECIPES:
+        assert rows[label]["paper"] == table1.PAPER_TABLE_I["mu-synthesis"]
+    for row in rows.values():
+        assert len(row["saturation_duty"]) == 3
+        assert all(0.0 <= duty <= 1.0 for duty in row["saturation_duty"])
+
+
+def test_saturation_duty_counts_each_torquer_at_its_limit():
+    # Stored ticks of one run: x at +10 A m² twice, z at −10 once, y never at the limit.
+    dipole = np.array([[10.0, 3.0, -1.0], [10.0, -9.99, 2.0], [1.0, 0.0, -10.0], [0, 0, 0]])
+    result = SimpleNamespace(histories={"dipole_B_A_m2": dipole})
+    assert table1.saturation_duty(result, 10.0) == [0.5, 0.0, 0.25]
+
+
+def test_box_held_from_is_the_start_of_the_final_stretch_inside_the_box():
+    t_s = np.array([0.0, 10.0, 20.0, 30.0, 40.0])
+    euler = np.array([[30, 0, 0], [0, 5, 0], [0, 25, 0], [1, -19, 19], [0, 0, -20.0]])
+    result = SimpleNamespace(histories={"t_s": t_s, "euler_BO_deg": euler})
+    assert table1.box_held_from(result) == 30.0
+    euler[-1, 2] = -20.5
+    assert table1.box_held_from(result) is None
 
 
 def test_random_tumbles_are_seeded_uniform_and_keep_the_default_rate():

@@ -49,7 +49,7 @@ def test_check_fails_when_w2_is_100_times_larger(tmp_path, capsys):
     # 100·W2 asks for 100 times the attitude performance: robust performance is lost (μ > 1).
     path = _flagship_copy(
         tmp_path,
-        replace=[('W2: "(356*s + 0.356)/(s + 0.12)"', 'W2: "100*(356*s + 0.356)/(s + 0.12)"')],
+        replace=[('W2: "(356*s + 6)/(s + 0.12)"', 'W2: "100*(356*s + 6)/(s + 0.12)"')],
         name="chen2009_mu_w2x100",
     )
     junit = tmp_path / "gate.xml"

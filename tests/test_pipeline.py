@@ -30,8 +30,8 @@ def flagship() -> DesignRun:
 
 
 def test_flagship_synthesis(flagship):
-    # designs/chen2009_mu.yaml (same plant and weights): certified μ ≈ 0.89 with a
-    # 5th-order controller, below the paper's γ = 0.9986310 (Chen et al. 2009, §V.A).
+    # designs/chen2009_mu.yaml (the paper's weights but W2's DC gain): certified μ < 1 with
+    # a 5th-order controller, as the paper's γ = 0.9986310 (Chen et al. 2009, §V.A).
     s = flagship.synthesis
     assert s.method == "musyn"
     assert s.mu_lower_peak <= s.mu_peak < 1.0

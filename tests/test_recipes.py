@@ -143,7 +143,7 @@ MALFORMED = [
     ),
     (
         "tf syntax",
-        _replace(FLAGSHIP, '"(356*s + 0.356)/(s + 0.12)"', '"(356*s + 0.356/(s + 0.12)"'),
+        _replace(FLAGSHIP, '"(356*s + 6)/(s + 0.12)"', '"(356*s + 6/(s + 0.12)"'),
         "weights.W2",
         "cannot read transfer function",
     ),

@@ -55,7 +55,7 @@ assumptions:
       changes the quasi-PD loop by at most about 20 % (in the storm survey, 8 tumbles and 5
       bandwidths, the printed K(z) recovers within 13 % of the quasi-PD's time in all 31
       runs where both recover; Table I has mu 30 % faster). This design's K (W2 below)
-      keeps the loop gain below about 0.2 too.
+      has a loop gain of at most about 0.21 in flight.
   - key: validation.scenarios[0].orbit.epoch
     reason: The paper says "IGRF 2005" but gives no date; the start of 2005 is taken.
   - key: validation.scenarios[0].initial.euler_BO_deg

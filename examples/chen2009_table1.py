@@ -455,7 +455,8 @@ def print_sweep(rows) -> None:
 def print_own_mu_tumbles(rows) -> None:
     """Per tumble: the printed K(z) beside the own μ controllers; counts of what held."""
     labels = [label for label in OWN_MU_TABLE_ROWS if any(r["controller"] == label for r in rows)]
-    print("tumble  " + "  ".join(f"{OWN_MU_TABLE_ROWS[label][:12]:>36s}" for label in labels))
+    short = {label: OWN_MU_TABLE_ROWS[label].split(" (")[0] for label in labels}
+    print("tumble  " + "  ".join(f"{short[label]:>40s}" for label in labels))
     flown = {label: 0 for label in labels}
     better = both = 0
     for index in sorted({row["tumble"] for row in rows}):
@@ -465,10 +466,10 @@ def print_own_mu_tumbles(rows) -> None:
             row = by_label[label]
             ok = row["recovery_time_s"] is not None and row["box_held_from_s"] is not None
             flown[label] += ok
+            attitude = ", ".join(f"{v:.0f}" for v in row["terminal_attitude_error_deg"])
             cells.append(
-                f"{_fmt(row['recovery_time_s'], '.0f'):>6s} s {row['energy']:.3g} "
-                f"{'in ±20°' if ok else 'FAILED':>8s} "
-                f"{[round(v, 1) for v in row['terminal_attitude_error_deg']]}"[:36].rjust(36)
+                f"{_fmt(row['recovery_time_s'], '.0f'):>6s} s {row['energy']:9.3g} "
+                f"{'in ±20°' if ok else 'FAILED':>7s} ({attitude})°".rjust(40)
             )
         print(f"{index:6d}  " + "  ".join(cells))
         printed, own = by_label["mu-synthesis"], by_label.get(OWN_MU_LABEL)

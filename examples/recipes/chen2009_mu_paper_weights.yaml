@@ -2,7 +2,7 @@
 # Chen, Jing & Li (2009), "Attitude Recovery for Microsatellite via Magnetic Torque".
 # Kept as a second recipe to show why the paper's weights, in the assumed Fig. 1, do not
 # give a controller that flies: μ < 1 is certified, but the storm run ends with the pitch
-# angle far outside ±20° (its gate fails honestly; `magrobust design` exits 1 on it).
+# angle far outside ±20°, and its gate (μ, recovery and the ±20° box) fails on that.
 #
 # Where the paper is silent, the choice is stated in `assumptions:` below (machine-readable:
 # the report lists them; an entry with `key:` must repeat that recipe value, the loader

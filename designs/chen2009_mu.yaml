@@ -36,9 +36,10 @@ assumptions:
       angles inside ±20° and stays there (python examples/chen2009_table1.py --own-mu).
       The default tumble starts acquisition with the pitch axis 158° from its target, a
       marginal case for every feedback-linearizing law here: W2(0) from 33 to 50 recovers
-      it, 54 and 58 do not (nor does the quasi-PD, K = 0), so W2(0) is not tuned to it;
-      from eight random tumbles the choice recovers seven (printed K(z): six) and is faster
-      with less energy than the printed K(z) in all six where both recover (README.md).
+      it, 54 and 58 do not (nor does the quasi-PD, K = 0); 50 is chosen for the stiffness it
+      keeps, not for this tumble. From eight random tumbles the choice recovers seven
+      (printed K(z): six) and is faster with less energy than the printed K(z) in all six
+      where both recover (README.md).
   - key: plant.a0
     reason: >-
       Transform (31) coefficients are not printed. a0 and a1 put the poles of G(s) at -5 and

@@ -1,9 +1,10 @@
 """Flagship design from Python: the μ-synthesis attitude controller of Chen, Jing & Li (2009).
 
 The same run as ``magrobust design designs/chen2009_mu.yaml``, through the Python API: the
-recipe (the paper's weights, D-K iteration, K(z) at 0.1 s, the storm validation, and every
-assumption where the paper is silent, stated in the recipe) goes through
-:func:`magrobust.run_design`, and the result object is what the report is made from.
+recipe (the paper's weights with W2's low-frequency gain raised, D-K iteration, K(z) at
+0.1 s, the storm validation, and every assumption where the paper is silent, stated in the
+recipe) goes through :func:`magrobust.run_design`, and the result object is what the report
+is made from.
 
 Usage: ``python designs/chen2009_mu.yaml [--quick] [--out reports/chen2009_mu]``.
 """

@@ -134,7 +134,7 @@ def _design(args) -> int:
     run = run_design(loaded, quick=args.quick, out_dir=out, progress=not args.no_progress)
     _print_summary(run)
     print(f"report folder: {run.out_dir}")
-    return EXIT_OK
+    return EXIT_OK if run.gate.passed else EXIT_FAILED
 
 
 def _simulate(args) -> int:
@@ -305,52 +305,45 @@ def _write_junit(path: Path, verdicts) -> None:
 # -- terminal tables ------------------------------------------------------------------------
 
 
-def _fmt(value, digits: int = 4) -> str:
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    if isinstance(value, list):
-        return "(" + ", ".join(_fmt(v, digits) for v in value) + ")"
-    return str(value)
+def _fmt(value, digits: int | None = None) -> str:
+    """A number as the report writes it (:func:`magrobust.pipeline.display.fmt`)."""
+    from magrobust.pipeline.display import DIGITS, fmt
+
+    return fmt(value, DIGITS if digits is None else digits)
 
 
-def _print_summary(run) -> None:
-    from rich.console import Console
-    from rich.table import Table
+def _summary_rows(summary: dict, timings_s: dict) -> list[tuple[str, str]]:
+    """The rows of the terminal summary: verdicts first, then the numbers (as the report)."""
+    from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
 
-    summary = run.summary
     synthesis = summary["synthesis"]
-    table = Table(title=f"{run.name}: {synthesis['method']}", show_header=False)
-    table.add_column("quantity")
-    table.add_column("value")
-    rows = [
-        ("γ", _fmt(synthesis["gamma"])),
-        (
-            "μ peak [lower, certified upper]",
-            f"[{_fmt(synthesis['mu_lower_peak'])}, {_fmt(synthesis['mu_peak'])}]",
-        ),
-        ("iterations", _fmt(synthesis["iterations"])),
-        ("controller order", _fmt(synthesis.get("controller_order"))),
-    ]
+    rows = headline_rows(summary)
+    rows += synthesis_rows(summary)
+    if synthesis.get("iterations") is not None:
+        rows.append(("iterations", _fmt(synthesis["iterations"])))
+    if synthesis.get("controller_order") is not None:
+        rows.append(("controller order", _fmt(synthesis["controller_order"])))
     discrete = summary["controller"]["discrete"]
     if discrete:
-        rows.append(("K(z)", f"Ts = {discrete['Ts']} s, {discrete['method']}"))
+        rows.append(("K(z)", f"Ts = {_fmt(discrete['Ts'])} s, {discrete['method']}"))
     if summary.get("discretization"):
         d = summary["discretization"]
-        rows.append(
-            (
-                "μ peak K(s) → K(z)",
-                f"{_fmt(d.get('mu_peak_continuous'))} → {_fmt(d.get('mu_peak_discrete'))}",
-            )
-        )
+        for key, label in (
+            ("hinf_norm", "closed-loop H∞ norm K(s) → K(z)"),
+            ("mu_peak", "μ peak on the grid K(s) → K(z)"),
+        ):
+            if d.get(f"{key}_continuous") is not None:
+                rows.append(
+                    (label, f"{_fmt(d[f'{key}_continuous'])} → {_fmt(d.get(f'{key}_discrete'))}")
+                )
     if summary.get("margins"):
         m = summary["margins"]
         rows.append(
             (
                 "gain / phase / disk margin",
-                f"{_fmt(m['gain_margin'])} / {_fmt(m['phase_margin_deg'])}° / "
-                f"{_fmt(m['disk_margin'])}",
+                f"{margin_text(m.get('gain_margin'), m.get('phase_crossover'))} / "
+                f"{margin_text(m.get('phase_margin_deg'), m.get('gain_crossover'), '°')} / "
+                f"{_fmt(m.get('disk_margin'))}",
             )
         )
     if summary.get("step_info"):
@@ -363,17 +356,30 @@ def _print_summary(run) -> None:
             )
         )
     for sim in summary["simulations"]:
+        recovery = sim.get("recovery_time_s")
         rows.append(
             (
-                f"sim {sim.get('scenario')} ({sim.get('controller')})",
-                f"recovery {_fmt(sim.get('recovery_time_s'))} s, energy {_fmt(sim.get('energy'))}",
+                f"actuators {sim.get('scenario')}, seed {sim.get('seed')}",
+                f"recovery {'not recovered' if recovery is None else _fmt(recovery) + ' s'}; "
+                f"energy to recovery {_fmt(sim.get('energy_to_recovery', sim.get('energy')))}, "
+                f"to the end {_fmt(sim.get('energy_total'))} A² m² s; saturation duty "
+                f"(x, y, z) {_fmt(sim.get('saturation_duty'), 3)}",
             )
         )
-    for key, seconds in run.timings_s.items():
+    for key, seconds in timings_s.items():
         rows.append((f"time: {key}", f"{seconds:.2f} s"))
-    gate = summary["gate"]
-    rows.append(("gate", "passed" if gate["passed"] else "FAILED: " + "; ".join(gate["reasons"])))
-    for row in rows:
+    return rows
+
+
+def _print_summary(run) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    summary = run.summary
+    table = Table(title=f"{run.name}: {summary['synthesis']['method']}", show_header=False)
+    table.add_column("quantity")
+    table.add_column("value", overflow="fold")
+    for row in _summary_rows(summary, run.timings_s):
         table.add_row(*row)
     Console().print(table)
 

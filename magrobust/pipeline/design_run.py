@@ -30,7 +30,9 @@ __all__ = [
     "GateCheck",
     "GateVerdict",
     "PaperValue",
+    "SimulationVerdict",
     "SynthesisOutcome",
+    "TakenDefault",
 ]
 
 
@@ -63,11 +65,13 @@ class SynthesisOutcome:
     method : str
         ``"hinf"``, ``"musyn"``, ``"pd"``, ``"quasi_pd"`` or ``"pid"``.
     gamma : float or None
-        H∞ norm of the closed loop (for ``musyn`` the D-scaled one, i.e. the certified μ
-        bound, as MATLAB's ``dksyn`` reports it); ``None`` for the classical designs.
+        H∞ norm of the unscaled closed loop P.lft(K) (for ``musyn`` too: not the D-scaled
+        norm that MATLAB's ``dksyn`` calls γ, which is ``mu_peak``); ``None`` for the
+        classical designs.
     mu_peak : float or None
-        Certified upper bound on the μ peak (robust performance); ``None`` when there is no
-        block structure or for the classical designs.
+        Certified upper bound on the μ peak (robust performance): the D-scaled H∞ norm for
+        ``musyn``, the unscaled norm γ (μ ≤ σ̄, D = I) for ``hinf`` with a block structure;
+        ``None`` when there is no block structure or for the classical designs.
     mu_lower_peak : float or None
         Peak of the μ lower bound on the frequency grid.
     iterations : int or None
@@ -168,6 +172,48 @@ class GateCheck:
 
 
 @dataclass(frozen=True)
+class SimulationVerdict:
+    """One simulation judged against its mission criterion, in words.
+
+    Attributes
+    ----------
+    label : str
+        ``simulations.<scenario>[seed N]``.
+    met : bool
+        True when every part of the criterion held.
+    criterion : str
+        The criterion in words (recovery, the attitude box and its dwell, any other bound).
+    text : str
+        ``criterion MET: …`` or ``criterion NOT MET: …`` with what held or failed and the
+        terminal errors; the same sentence in the CLI, the report and summary.json.
+    """
+
+    label: str
+    met: bool
+    criterion: str
+    text: str
+
+
+@dataclass(frozen=True)
+class TakenDefault:
+    """A value the pipeline used that the recipe did not set.
+
+    Attributes
+    ----------
+    key : str
+        Dotted recipe key path (``validation.scenarios[0].sensors.attitude_3sigma_deg``).
+    value : object
+        The value used (JSON-ready).
+    source : str
+        Where it comes from (a paper and its section, or "magrobust default").
+    """
+
+    key: str
+    value: Any
+    source: str
+
+
+@dataclass(frozen=True)
 class GateVerdict:
     """The CI gate: every bound of the recipe's ``gate`` section.
 
@@ -179,11 +225,14 @@ class GateVerdict:
         One line per failed check (empty when passed), as in ``summary.json``.
     checks : tuple of GateCheck
         Every check, passed or not.
+    simulations : tuple of SimulationVerdict
+        Each simulation's verdict against its mission criterion (empty when not judged).
     """
 
     passed: bool
     reasons: tuple[str, ...]
     checks: tuple[GateCheck, ...] = ()
+    simulations: tuple[SimulationVerdict, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -206,6 +255,9 @@ class DesignRun:
         True when run in quick mode (shortened simulations, fewer D-K iterations).
     assumptions : tuple of Assumption
         The recipe's stated assumptions where the source paper is silent.
+    defaults : tuple of TakenDefault
+        Values the pipeline took from a default or a paper because the recipe left them
+        out, each with its source.
     plant_G : control.StateSpace or None
         The nominal plant G(s) (SISO axis model or the benchmark's MIMO plant).
     weights : dict of str to control.StateSpace
@@ -261,3 +313,4 @@ class DesignRun:
     versions: dict = field(repr=False)
     timings_s: dict = field(repr=False)
     out_dir: Path | None = None
+    defaults: tuple[TakenDefault, ...] = field(default=(), repr=False)

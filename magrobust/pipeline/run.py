@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from magrobust.errors import InvalidInputError
+from magrobust.pipeline.defaults import taken_defaults
 from magrobust.pipeline.design_run import Assumption, DesignRun, GateVerdict
 from magrobust.pipeline.gate import evaluate_gate
 from magrobust.pipeline.paper import paper_comparison
@@ -138,6 +139,7 @@ def run_design(
         loop_stage = analyse(recipe, problem, K)
     with stages.stage("discretization"):
         discrete = discretize(recipe, problem, K)
+    outcome = _named_numbers(outcome, problem, discrete.report)
     if simulate is None:
         simulate = recipe.validation is not None
     simulations: tuple = ()
@@ -156,6 +158,7 @@ def run_design(
         recipe_path=loaded.path,
         quick=quick,
         assumptions=_assumptions(recipe),
+        defaults=taken_defaults(recipe, weights_used=problem.augmented_plant is not None),
         plant_G=problem.plant_G,
         weights=problem.weights,
         augmented_plant=problem.augmented_plant,
@@ -176,7 +179,13 @@ def run_design(
     with stages.stage("gate"):
         run = replace(run, paper_comparison=paper_comparison(run))
         summary = build_summary(run)
-        verdict = evaluate_gate(recipe.gate, summary)
+        verdict = evaluate_gate(recipe.gate, summary, has_validation=recipe.validation is not None)
+        for entry, judged in zip(summary["simulations"], verdict.simulations, strict=False):
+            entry["verdict"] = {
+                "met": judged.met,
+                "criterion": judged.criterion,
+                "text": judged.text,
+            }
         summary["gate"] = {"passed": verdict.passed, "reasons": list(verdict.reasons)}
     run = replace(run, gate=verdict, summary=summary, timings_s=dict(stages.timings))
     if out_dir is not None:
@@ -187,6 +196,49 @@ def run_design(
     timings = dict(stages.timings)
     summary["timings_s"] = timings
     return replace(run, timings_s=timings)
+
+
+def _named_numbers(outcome, problem, discretization):
+    """γ as the H∞ norm of the unscaled closed loop, μ peak as a certified bound (DESIGN.md).
+
+    ``musyn`` returns the certified μ (the D-scaled norm, dksyn's "γ"); its unscaled loop
+    P.lft(K) is ``result.closed_loop``, whose norm is γ here.  For ``hinf`` γ is that norm
+    already, and with a block structure it is also a certified μ bound (μ ≤ σ̄: D = I).
+    """
+    result = outcome.result
+    if outcome.method == "musyn" and result is not None:
+        from magrobust.lti.norms import hinfnorm
+
+        return replace(outcome, gamma=float(hinfnorm(result.closed_loop)[0]))
+    P = problem.augmented_plant
+    if outcome.method == "hinf" and P is not None and P.blocks is not None:
+        lower = None if discretization is None else discretization.mu_lower_peak_continuous
+        return replace(outcome, mu_peak=outcome.gamma, mu_lower_peak=lower)
+    return outcome
+
+
+def _mu_certificate(method: str, mu_peak) -> str | None:
+    if mu_peak is None:
+        return None
+    if method == "musyn":
+        return "H∞ norm of the D-scaled closed loop (fitted D(s)), all frequencies"
+    return "H∞ norm of the unscaled closed loop (μ ≤ σ̄, scaling D = I), all frequencies"
+
+
+def _margins_summary(margins):
+    """The margins with the crossover flags: a null margin then reads ∞ (no crossover)."""
+    if not margins:
+        return margins
+    import math
+
+    flagged = dict(margins)
+    for flag, key in (
+        ("gain_crossover", "gain_crossover_rad_s"),
+        ("phase_crossover", "phase_crossover_rad_s"),
+    ):
+        value = margins.get(key)
+        flagged[flag] = value is not None and math.isfinite(value)
+    return flagged
 
 
 def _discretization_summary(run: DesignRun):
@@ -230,6 +282,7 @@ def build_summary(run: DesignRun) -> dict:
             "gamma": synthesis.gamma,
             "mu_peak": synthesis.mu_peak,
             "mu_lower_peak": synthesis.mu_lower_peak,
+            "mu_peak_certificate": _mu_certificate(synthesis.method, synthesis.mu_peak),
             "iterations": synthesis.iterations,
             "gains": synthesis.gains or None,
             "controller_order": None
@@ -242,11 +295,12 @@ def build_summary(run: DesignRun) -> dict:
         },
         "discretization": _discretization_summary(run),
         "step_info": run.step_info,
-        "margins": run.margins,
-        "simulations": [_simulation_summary(result) for result in run.simulations],
+        "margins": _margins_summary(run.margins),
+        "simulations": [_simulation_summary(result, recipe) for result in run.simulations],
         "assumptions": [
             {"key": a.key, "value": a.value, "reason": a.reason} for a in run.assumptions
         ],
+        "defaults": [{"key": d.key, "value": d.value, "source": d.source} for d in run.defaults],
         "paper_comparison": [
             {
                 "quantity": p.quantity,
@@ -272,9 +326,18 @@ def _order(K) -> int:
         return int(len(tf.den[0][0]) - 1)
 
 
-def _simulation_summary(result) -> dict:
-    summary = dict(result.summary())
+def _simulation_summary(result, recipe) -> dict:
+    """One simulation's entry: its metrics, the box of the recipe's gate, its criterion."""
+    box = recipe.gate.simulations.attitude_box_deg
+    try:
+        summary = dict(result.summary(box) if box is not None else result.summary())
+    except TypeError:  # a result object without the box argument
+        summary = dict(result.summary())
     seed = getattr(result, "seed", None)
     if seed is not None and "seed" not in summary:
         summary["seed"] = seed
+    specs = {} if recipe.validation is None else {s.name: s for s in recipe.validation.scenarios}
+    spec = specs.get(summary.get("scenario"))
+    if spec is not None:
+        summary["recovery_criterion"] = spec.recovery.model_dump()
     return summary

@@ -624,11 +624,37 @@ class Validation(_Model):
 
 
 class SimulationGate(_Model):
-    """Bounds on every simulation of the validation stage."""
+    """Bounds on every simulation of the validation stage: the mission criterion.
 
-    require_recovery: bool = False
+    By default (a recipe with a ``validation`` section) each simulation must meet its
+    mission: **recovered** (the scenario's recovery criterion: pitch axis and rates, held to
+    the end) **and** the attitude inside the box: roll, pitch and yaw of B from O each within
+    ±``attitude_box_deg`` from some instant to the end of the run without leaving it, for at
+    least ``attitude_box_dwell_s``. Set a key to null (``require_recovery: false``) to drop
+    that part of the criterion; the report lists the defaults a recipe left in force.
+    """
+
+    require_recovery: bool = True
+    attitude_box_deg: Annotated[float, Field(gt=0, le=180)] | None = Field(
+        default=20.0,
+        description="half-width of the roll/pitch/yaw box (deg) the attitude must end in and"
+        " stay in; 20° is the box Chen, Jing & Li (2009) Table I implies",
+    )
+    attitude_box_dwell_s: NonNegative = Field(
+        default=600.0,
+        description="the final stay inside the box must last at least this long (s)",
+    )
     recovery_time_s_max: Positive | None = None
-    energy_max: Positive | None = Field(default=None, description="J of eq. (35), A² m² s")
+    energy_max: Positive | None = Field(
+        default=None, description="J of eq. (35) up to recovery, A² m² s"
+    )
+    energy_total_max: Positive | None = Field(
+        default=None, description="J of eq. (35) over the whole run, A² m² s"
+    )
+    saturation_duty_max: Annotated[float, Field(ge=0, le=1)] | None = Field(
+        default=None,
+        description="bound on each torquer's fraction of driven ticks spent at its limit",
+    )
     terminal_attitude_error_deg_max: Positive | None = Field(
         default=None, description="bound on each component of the terminal attitude error"
     )
@@ -636,12 +662,21 @@ class SimulationGate(_Model):
 
     def names_a_metric(self) -> bool:
         return self.require_recovery or any(
-            value is not None for key, value in self if key != "require_recovery"
+            value is not None
+            for key, value in self
+            if key not in ("require_recovery", "attitude_box_dwell_s")
         )
 
 
 class Gate(_Model):
-    """CI gate. γ and μ must stay below 1 unless set here (null disables a bound)."""
+    """CI gate. γ and μ must stay below 1 unless set here (null disables a bound); a recipe
+    with a validation section is also judged by its simulations (:class:`SimulationGate`).
+
+    ``gamma_max`` bounds ``synthesis.gamma``, the H∞ norm of the unscaled closed loop
+    P.lft(K); by default it applies to ``hinf`` designs only (a D-K design promises the
+    certified μ below 1, not its unscaled norm: set ``gamma_max`` to gate it as well).
+    ``mu_peak_max`` bounds ``synthesis.mu_peak``, the certified μ bound (default: ``musyn``).
+    """
 
     gamma_max: Positive | None = 1.0
     mu_peak_max: Positive | None = 1.0

@@ -94,7 +94,7 @@ class SimulationResult:
         ``J = ½ ∫ m·m dt`` (eq. 35, A² m² s) with the applied dipole, up to the recovery time
         (the whole run when not recovered).
     energy_total : float
-        ``J`` over the whole run.
+        ``J`` over the whole run (to the end of the scenario).
     terminal_attitude_error_deg : tuple of float
         Roll, pitch, yaw of q_BO at the end (3-2-1), true values.
     terminal_rate_error_deg_s : tuple of float
@@ -108,6 +108,12 @@ class SimulationResult:
     seed : int
     events : tuple of (float, str)
         Phase changes a controller reported (``controller.phase`` attribute), if any.
+    saturation_duty : tuple of float
+        Per body axis, the fraction of the ticks on which the torquers are driven (even ticks;
+        odd ticks belong to the magnetometer) with that torquer at its limit
+        (``|m_i| = max_dipole_A_m2``), over the whole run.
+    max_dipole_A_m2 : float or None
+        The torquer limit the duty refers to.
     """
 
     scenario_name: str
@@ -124,6 +130,8 @@ class SimulationResult:
     control_period_s: float
     seed: int
     events: tuple = ()
+    saturation_duty: tuple = (0.0, 0.0, 0.0)
+    max_dipole_A_m2: float | None = None
 
     def __getattr__(self, name):
         # Histories read as attributes: result.t_s, result.euler_BO_deg, ...
@@ -168,11 +176,40 @@ class SimulationResult:
             "rate_error_deg_s": [float(v) for v in np.degrees(h["omega_BO_B_rad_s"][k])],
         }
 
-    def summary(self) -> dict:
+    def euler_box_hold(self, box_deg: float = EULER_BOX_DEG) -> dict:
+        """The final stay of roll, pitch and yaw inside ±``box_deg``: from when to the end.
+
+        "Staying in the box" is the final unbroken stretch of stored samples with every
+        Euler angle of B from O within ±``box_deg`` that reaches the last sample (the same
+        rule as the recovery time's, on the stored histories).
+
+        Returns
+        -------
+        dict
+            ``box_deg``; ``held_from_s``, the start of that stretch (None when the last sample
+            is outside the box); ``held_for_s``, its length (0 when outside at the end);
+            ``end_s``, the time of the last sample.
+        """
+        h = self.histories
+        t = h["t_s"]
+        inside = np.all(np.abs(h["euler_BO_deg"]) <= box_deg, axis=1)
+        held_from = recovery_time(t, inside, 0.0)
+        end = float(t[-1]) if t.size else 0.0
+        return {
+            "box_deg": float(box_deg),
+            "held_from_s": held_from,
+            "held_for_s": 0.0 if held_from is None else end - held_from,
+            "end_s": end,
+        }
+
+    def summary(self, box_deg: float = EULER_BOX_DEG) -> dict:
         """The ``summary.json`` "simulations" entry of DESIGN.md (plain floats and lists).
 
-        Beyond DESIGN.md's keys: ``energy_total``, ``seed`` and the ``box_entry_*`` values of
-        :meth:`euler_box_entry` (±:data:`EULER_BOX_DEG`).
+        Beyond DESIGN.md's keys: ``energy_to_recovery`` (the same J as ``energy``, named for
+        what it is), ``energy_total`` (J to the end of the run), ``saturation_duty`` (per
+        axis), ``seed``, ``duration_s``, the ``box_entry_*`` values of
+        :meth:`euler_box_entry` (±:data:`EULER_BOX_DEG`) and the ``attitude_box`` stay of
+        :meth:`euler_box_hold` for the box ±``box_deg``.
         """
         box = self.euler_box_entry()
         return {
@@ -180,7 +217,12 @@ class SimulationResult:
             "controller": self.controller_name,
             "recovery_time_s": self.recovery_time_s,
             "energy": self.energy,
+            "energy_to_recovery": self.energy,
             "energy_total": self.energy_total,
+            "saturation_duty": list(self.saturation_duty),
+            "max_dipole_A_m2": self.max_dipole_A_m2,
+            "duration_s": float(self.histories["t_s"][-1]) if "t_s" in self.histories else None,
+            "attitude_box": self.euler_box_hold(box_deg) if "t_s" in self.histories else None,
             "terminal_attitude_error_deg": list(self.terminal_attitude_error_deg),
             "terminal_rate_error_deg_s": list(self.terminal_rate_error_deg_s),
             "seed": self.seed,
@@ -197,6 +239,9 @@ class SimulationResult:
         arrays = dict(self.histories)
         arrays.update({f"units/{k}": np.array(v) for k, v in HISTORY_UNITS.items()})
         for key, value in self.summary().items():
-            arrays[f"metrics/{key}"] = np.array(math.nan if value is None else value)
+            items = value.items() if isinstance(value, dict) else [("", value)]
+            for sub, item in items:  # nested metrics flattened: no object arrays (pickles)
+                name = f"metrics/{key}" + (f"/{sub}" if sub else "")
+                arrays[name] = np.array(math.nan if item is None else item)
         np.savez_compressed(path, **arrays)
         return path

@@ -219,7 +219,7 @@ def simulate(
         bar[0].stop()
     return _result(
         scenario, name, t_ticks, kept_ticks, kept_rows, pitch_err, rate_norm, applied_all,
-        wall, env.wall_time_s, tuple(events),
+        wall, env.wall_time_s, tuple(events), spacecraft.max_dipole_A_m2,
     )  # fmt: skip
 
 
@@ -235,7 +235,7 @@ def _flush(rows, base, count, kept_ticks, kept, kept_rows, pitch_err, rate_norm)
 
 
 def _result(scenario, name, t_ticks, kept_ticks, rows, pitch_err, rate_norm, applied, wall,
-            env_wall, events) -> SimulationResult:  # fmt: skip
+            env_wall, events, max_dipole_A_m2) -> SimulationResult:  # fmt: skip
     Ts = scenario.control_period_s
     criterion = scenario.recovery
     recovered = (pitch_err <= math.radians(criterion.pitch_axis_tolerance_deg)) & (
@@ -248,6 +248,10 @@ def _result(scenario, name, t_ticks, kept_ticks, rows, pitch_err, rate_norm, app
         [[0.0], np.cumsum(0.5 * Ts * np.einsum("ij,ij->i", dipole[:-1], dipole[:-1]))]
     )
     energy_at_recovery = energy[-1] if t_rec is None else energy[round(t_rec / Ts)]
+    # Torquers act on even ticks only (time sharing); the kernel clips each axis at the limit.
+    driven = np.abs(dipole[: scenario.n_ticks : 2])
+    at_limit = driven >= max_dipole_A_m2 * (1.0 - 1e-9)
+    duty = at_limit.mean(axis=0) if driven.size else np.zeros(3)
     q_BO = rows[:, K.M_TRUE_Q_BO : K.M_TRUE_Q_BO + 4]
     histories = {
         "t_s": t_ticks[kept_ticks],
@@ -275,6 +279,8 @@ def _result(scenario, name, t_ticks, kept_ticks, rows, pitch_err, rate_norm, app
         recovery_time_s=t_rec,
         energy=float(energy_at_recovery),
         energy_total=float(energy[-1]),
+        saturation_duty=tuple(float(v) for v in duty),
+        max_dipole_A_m2=float(max_dipole_A_m2),
         terminal_attitude_error_deg=tuple(float(v) for v in histories["euler_BO_deg"][-1]),
         terminal_rate_error_deg_s=tuple(
             float(v) for v in np.degrees(histories["omega_BO_B_rad_s"][-1])

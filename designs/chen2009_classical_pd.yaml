@@ -123,7 +123,8 @@ validation:
       seeds: [2009]
       decimation: 10
 
-# No γ or μ for a classical law; the gate only records that the design runs.
+# No γ or μ for a classical law. The mission criterion is the default one (the report lists
+# it): recovered, and roll/pitch/yaw inside ±20° for at least the final 600 s.
 gate:
   gamma_max: null
   mu_peak_max: null

@@ -161,10 +161,12 @@ validation:
       seeds: [2009]
       decimation: 10
 
-# γ and the certified μ below 1 (robust performance). The simulation metrics are reported
-# but not gated: see the report's comparison with Table I.
+# Robust performance: the certified μ below 1. γ, the H∞ norm of the unscaled closed loop,
+# is reported but not gated (a D-K design does not promise it below 1). The mission
+# criterion is the default one (the report lists it): recovered, and roll/pitch/yaw inside
+# ±20° for at least the final 600 s of the storm run.
 gate:
-  gamma_max: 1.0
+  gamma_max: null
   mu_peak_max: 1.0
 
 quick:

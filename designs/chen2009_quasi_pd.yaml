@@ -38,9 +38,16 @@ assumptions:
   - key: validation.frequency_scale
     reason: >-
       The paper's transform puts the fast pole of G(s) at 5 rad/s, which would need about
-      1 N m; the torquers give about 1e-4 N m. The flight controller is the design with
-      s -> s/0.064 (mu and gamma unchanged when the weights scale alike), which puts that
-      pole at the nutation frequency h/sqrt(Ix Iz) = 0.32 rad/s.
+      1 N m; the torquers give about 1e-4 N m, so the flight law is the design with
+      s -> s/sigma. The PD and mu recipes use sigma = 0.064 (the fast pole at the nutation
+      frequency 0.32 rad/s); with it this quasi-PD does not recover in the storm scenario
+      (pitch left 49° and yaw 117° off at 35,000 s). sigma = 0.045, the nearest of the
+      surveyed bandwidths (examples/chen2009_table1.py --sigmas) at which it recovers, is
+      taken here. Measured effect (seed 2009): recovered at 3.03e4 s, roll/pitch/yaw inside
+      ±20° from 2.83e4 s to the end, terminal error (0.3, -0.5, 1.5)°; sigma = 0.03 also
+      recovers (2.97e4 s). Its consequence: this quasi-PD flies at 0.7 times the PD's and the
+      mu recipe's bandwidth (ωn 0.0151 rad/s against 0.0215), so the comparison of the three
+      recipes with Table I is not at one bandwidth.
   - key: validation.sequence
     reason: >-
       The paper gives no switching criteria for spin-up -> detumbling -> acquisition. Spin-up
@@ -94,7 +101,7 @@ validation:
       - [-0.13, 0.16, 1.3]
     max_dipole_A_m2: 10.0
     wheel_nominal_momentum_N_m_s: -0.4   # sign: see assumptions
-  frequency_scale: 0.064                 # see assumptions
+  frequency_scale: 0.045                 # see assumptions (0.064 does not recover)
   sequence:
     enabled: true
     bdot_gain_A_m2_s_T: 5.0e6
@@ -123,7 +130,8 @@ validation:
       seeds: [2009]
       decimation: 10
 
-# No γ or μ for a classical law; the gate only records that the design runs.
+# No γ or μ for a classical law. The mission criterion is the default one (the report lists
+# it): recovered, and roll/pitch/yaw inside ±20° for at least the final 600 s.
 gate:
   gamma_max: null
   mu_peak_max: null

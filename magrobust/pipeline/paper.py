@@ -44,7 +44,14 @@ def paper_comparison(run: DesignRun) -> tuple[PaperValue, ...]:
             K = run.controller_continuous
             order = None if K is None else int(K.nstates)
             rows += [
-                PaperValue("γ (certified μ)", run.synthesis.gamma, 0.9986310, "", source),
+                # the paper's γ is dksyn's: the D-scaled norm, i.e. the certified μ bound
+                PaperValue(
+                    "certified μ (the paper's γ, D-scaled)",
+                    run.synthesis.mu_peak,
+                    0.9986310,
+                    "",
+                    source,
+                ),
                 PaperValue("K(s) order", order, len(CHEN2009_K_S_ZPK["poles"]), "", source),
                 PaperValue("K(s) gain", _gain(K), CHEN2009_K_S_ZPK["gain"], "", source),
                 PaperValue(

@@ -359,6 +359,31 @@ def closed_loop_figure(loops: Mapping[str, object], bounds: Mapping[str, tuple[s
     return fig
 
 
+def weighted_channels_figure(channels) -> Figure:
+    """Magnitude (dB) of each weighted closed-loop channel that μ bounds, with the 0 dB line.
+
+    Parameters
+    ----------
+    channels : sequence of (str, LTI system)
+        ``("z ← w", SISO system)`` pairs (:func:`magrobust.report.selection.weighted_channels`).
+    """
+    if not channels:
+        raise InvalidInputError("weighted_channels_figure needs at least one channel")
+    omega = _decade_grid([sys for _, sys in channels])
+    fig, axes = _figure()
+    ax = axes[0, 0]
+    for index, (label, sys) in enumerate(channels):
+        with np.errstate(divide="ignore"):
+            magnitude_db = 20 * np.log10(_siso_magnitude(sys, omega))
+        ax.semilogx(omega, magnitude_db, color=f"C{index % 10}", label=label)
+    ax.axhline(0.0, color="k", lw=0.8, ls="--", label="0 dB: the bound μ < 1 implies")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("|z/w| (dB)")
+    ax.set_title("Weighted closed-loop channels bounded by μ")
+    ax.legend(fontsize=8, ncols=2)
+    return fig
+
+
 def _decimate(t: np.ndarray, y: np.ndarray, max_points: int = _MAX_POINTS):
     """Keep each bucket's first, minimum and maximum sample so peaks survive the thinning."""
     n = len(t)
@@ -385,19 +410,24 @@ _SIM_PANELS = (
 )
 
 
-def simulation_figure(simulation) -> Figure:
+def simulation_figure(simulation, *, box_deg: float | None = None) -> Figure:
     """Time histories of one nonlinear run, as in Chen, Jing & Li (2009) Figs 2-4.
 
     Four panels over time: attitude angles of B w.r.t. O (``euler_BO_deg``), body rates
     (``omega_BO_B_rad_s``, drawn in deg/s), commanded dipole (``dipole_B_A_m2``) and the body
     field (``B_B_T``, in μT).  Long runs are thinned for drawing (min/max per bucket); the
     recovery time, if any, is marked (dashed), and so are the flight software's phase
-    changes (``events``: spin-up, detumbling, ...; dotted, named on the top panel).
+    changes (``events``: spin-up, detumbling, ...; dotted, named on the top panel).  Every
+    marker is labelled: the recovery line in the top panel's legend and by name, and the
+    ±``box_deg`` attitude box (shaded, when given) in the legend.
     """
     t = np.asarray(simulation.t_s, dtype=float)
     events = tuple(getattr(simulation, "events", ()) or ())
     fig, axes = _figure(len(_SIM_PANELS), 1, height_in=8.0, sharex=True)
-    for ax, (key, ylabel, scale, labels) in zip(axes[:, 0], _SIM_PANELS, strict=True):
+    recovery = getattr(simulation, "recovery_time_s", None)
+    for row, (ax, (key, ylabel, scale, labels)) in enumerate(
+        zip(axes[:, 0], _SIM_PANELS, strict=True)
+    ):
         data = np.asarray(getattr(simulation, key), dtype=float) * scale
         for column, label in enumerate(labels):
             t_kept, y_kept = _decimate(t, data[:, column])
@@ -407,13 +437,18 @@ def simulation_figure(simulation) -> Figure:
                 y_kept = np.insert(y_kept, wraps, np.nan)
             ax.plot(t_kept, y_kept, lw=0.8, label=label)
         ax.set_ylabel(ylabel)
-        ax.legend(fontsize=7, ncols=3, loc="upper right")
-        recovery = getattr(simulation, "recovery_time_s", None)
+        if key == "euler_BO_deg" and box_deg is not None:
+            ax.axhspan(-box_deg, box_deg, color="C2", alpha=0.12, lw=0, label=f"±{box_deg:g}° box")
         if recovery is not None:
-            ax.axvline(recovery, color="k", lw=0.7, ls="--")
+            label = f"recovered at {recovery:.5g} s" if row == 0 else None
+            ax.axvline(recovery, color="k", lw=0.7, ls="--", label=label)
         for time_s, _phase in events:
             ax.axvline(time_s, color="0.5", lw=0.6, ls=":")
-    for time_s, phase in events:  # the flight software's phase changes, named on top
+        ax.legend(fontsize=7, ncols=3, loc="upper right")
+    marks = list(events)
+    if recovery is not None:
+        marks.append((recovery, "recovered"))
+    for time_s, phase in marks:  # phase changes and the recovery, named on top
         axes[0, 0].annotate(
             str(phase),
             (time_s, 1.0),

@@ -29,6 +29,16 @@ class Table:
     caption: str = ""
     widths: tuple[int, ...] | None = None  # column widths in % (fixed layout), else automatic
 
+    @property
+    def keep_together(self) -> bool:
+        """True for a table short enough to move whole to the next page (never split).
+
+        A long table (many rows, or long text) may split across pages row by row; one kept
+        whole that is taller than the page space would leave its caption alone on a page.
+        """
+        text = sum(len(cell) for row in self.rows for cell in row)
+        return len(self.rows) <= 20 and text <= 1200
+
 
 @dataclass(frozen=True)
 class Section:

@@ -19,7 +19,9 @@ from magrobust.report.selection import (
     is_proper,
     key_figure,
     weight_bounds,
+    weighted_channels,
 )
+from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
 from magrobust.report.text import fmt, order_of, roots_text, transfer_text
 
 __all__ = ["SECTION_IDS", "report_sections"]
@@ -35,6 +37,7 @@ SECTION_IDS = (
     "validation",
     "paper",
     "versions",
+    "recipe-text",
 )
 """The ``id`` of every report section, in page order."""
 
@@ -42,24 +45,21 @@ _REPORT_PACKAGES = ("matplotlib", "jinja2", "weasyprint")
 
 
 def _summary(run, figs: FigureCounter) -> Section:
-    synthesis = run.synthesis
+    summary = run.summary
     verdict = "PASSED" if run.gate.passed else "FAILED"
-    items = [
-        ("gate", verdict),
-        ("synthesis method", synthesis.method),
-        ("γ", fmt(synthesis.gamma)),
-        ("certified μ peak (upper bound)", fmt(synthesis.mu_peak)),
-        ("μ lower bound peak", fmt(synthesis.mu_lower_peak)),
-    ]
+    # The verdicts in words first (the same rows as the CLI summary), then the numbers.
+    items = list(headline_rows(summary))
+    items.append(("synthesis method", run.synthesis.method))
+    items += synthesis_rows(summary)
     if run.controller_continuous is not None:
         items.append(("controller order", str(order_of(run.controller_continuous))))
     if run.quick:
         items.append(("mode", "quick (shortened simulations, fewer iterations)"))
-    for sim in run.simulations:
+    if run.defaults:
         items.append(
             (
-                f"recovery time, {sim.controller_name} / {sim.scenario_name}",
-                "not recovered" if sim.recovery_time_s is None else f"{fmt(sim.recovery_time_s)} s",
+                "values not set by the recipe",
+                f"{len(run.defaults)}, taken from defaults or papers (listed under Recipe)",
             )
         )
     checks = Table(
@@ -77,10 +77,14 @@ def _summary(run, figs: FigureCounter) -> Section:
         "Gate checks",
     )
     key = key_figure(run, figs)
+    paragraphs = tuple(
+        f"Simulation {v.label.removeprefix('simulations.')} is judged by: {v.criterion}."
+        for v in run.gate.simulations
+    )
     return Section(
         "summary",
         f"Summary: gate {verdict}",
-        paragraphs=tuple(f"Gate failure: {reason}" for reason in run.gate.reasons),
+        paragraphs=paragraphs,
         items=tuple(items),
         tables=(checks,) if run.gate.checks else (),
         figures=(key,) if key is not None else (),
@@ -103,19 +107,46 @@ def _recipe(run) -> Section:
         value = recipe_field(run, *path)
         if value is not None:
             items.append((label, str(value)))
-    assumptions = Table(
-        ("key", "value", "why"),
-        tuple((a.key, fmt(a.value), a.reason) for a in run.assumptions),
-        "Assumptions the recipe makes where its source is silent",
-        widths=(30, 25, 45),
-    )
-    paragraphs = () if run.assumptions else ("The recipe states no assumptions.",)
+    items.append(("recipe text", "in full in the appendix (last section)"))
+    tables = []
+    if run.assumptions:
+        tables.append(
+            Table(
+                ("key", "value", "why"),
+                tuple((a.key, fmt(a.value), a.reason) for a in run.assumptions),
+                "Assumptions the recipe makes where its source is silent",
+                widths=(30, 25, 45),
+            )
+        )
+    if run.defaults:
+        tables.append(
+            Table(
+                ("key", "value used", "source"),
+                tuple((d.key, fmt(d.value), d.source) for d in run.defaults),
+                "Values the recipe does not set: taken from a default or a paper",
+                widths=(38, 22, 40),
+            )
+        )
+    if run.assumptions:
+        paragraphs = ()
+    elif run.defaults:
+        paragraphs = (
+            f"The recipe states no assumptions of its own, but it leaves {len(run.defaults)} "
+            "values to defaults or papers (listed below).",
+        )
+    else:
+        paragraphs = ("The recipe states no assumptions and takes no default values.",)
     return Section(
-        "recipe",
-        "Recipe",
-        items=tuple(items),
-        tables=(assumptions,) if run.assumptions else (),
-        paragraphs=paragraphs,
+        "recipe", "Recipe", items=tuple(items), tables=tuple(tables), paragraphs=paragraphs
+    )
+
+
+def _recipe_text(run) -> Section:
+    """The appendix: the recipe file as read (its sha256 is in the Recipe section)."""
+    return Section(
+        "recipe-text",
+        "Appendix: the recipe file",
+        paragraphs=(f"sha256 {run.recipe_sha256}",),
         pre=run.recipe_text,
     )
 
@@ -179,7 +210,7 @@ def _augmented(run) -> Section:
 def _synthesis(run, figs: FigureCounter) -> Section:
     synthesis = run.synthesis
     result = synthesis.result
-    items = [("method", synthesis.method), ("γ", fmt(synthesis.gamma))]
+    items = [("method", synthesis.method), *synthesis_rows(run.summary)]
     tables, figure_list, paragraphs = [], [], []
     if synthesis.gains:
         tables.append(
@@ -191,7 +222,6 @@ def _synthesis(run, figs: FigureCounter) -> Section:
         )
     if result is not None and hasattr(result, "history"):  # MusynResult
         items += [
-            ("certified μ peak (H∞ norm of the D-scaled loop)", fmt(result.mu_peak)),
             (
                 "μ bounds on the grid",
                 f"[{fmt(result.mu_lower_peak)}, {fmt(result.mu_upper_grid_peak)}]",
@@ -204,7 +234,7 @@ def _synthesis(run, figs: FigureCounter) -> Section:
                 (
                     "iteration",
                     "K order",
-                    "γ",
+                    "γ (D-scaled synthesis)",
                     "μ certified",
                     "μ upper (grid)",
                     "μ lower (grid)",
@@ -259,8 +289,6 @@ def _synthesis(run, figs: FigureCounter) -> Section:
         paragraphs.append(
             f"A {synthesis.method} design: no γ iteration, no D-K table and no μ bounds."
         )
-    if synthesis.mu_peak is not None and not hasattr(result, "history"):
-        items.append(("μ peak", fmt(synthesis.mu_peak)))
     return Section(
         "synthesis",
         "Synthesis",
@@ -347,30 +375,86 @@ def _controller(run, figs: FigureCounter) -> Section:
 def _at(value: str, frequency_rad_s: float) -> str:
     """A margin with its crossover frequency, or the note that there is no crossover."""
     if frequency_rad_s is None or not math.isfinite(frequency_rad_s):
-        return f"{value} (no crossover)"
+        return "∞ (no crossover)"
     return f"{value} at {fmt(frequency_rad_s)} rad/s"
+
+
+def _no_gain_crossover_note(run, margins) -> str | None:
+    """The margin section's sentence when |L| never reaches 1 (no gain crossover)."""
+    if margins is None or math.isfinite(margins.gain_crossover_rad_s):
+        return None
+    L = run.loop.L if run.loop is not None else None
+    peak = ""
+    if L is not None:
+        omega = figures._decade_grid([L])
+        magnitude = figures._siso_magnitude(L, omega)
+        k = int(magnitude.argmax())
+        peak = f" (largest |L| {fmt(float(magnitude[k]), 3)} at {fmt(float(omega[k]), 3)} rad/s)"
+    return (
+        f"The loop gain |L(jω)| never crosses 1{peak}: the phase margin is ∞ by definition "
+        "(no gain crossover), not a sign of a good design. The controller never dominates "
+        "the loop at any frequency, so the closed loop stays close to the open loop (S ≈ 1) "
+        "and its behaviour is set by the plant itself"
+        + (
+            f"; the gain margin {fmt(margins.gain_margin)} is where the phase crosses −180°"
+            if math.isfinite(margins.phase_crossover_rad_s)
+            else ""
+        )
+        + "."
+    )
 
 
 def _closed_loop(run, figs: FigureCounter) -> Section:
     loops = closed_loop_functions(run)
     margins = run.loop.margins if run.loop is not None else None
-    if not loops and margins is None and not run.margins and not run.step_info:
+    channels = weighted_channels(run)
+    if not loops and margins is None and not run.margins and not run.step_info and not channels:
         return Section(
             "closed-loop",
             "Closed-loop analysis",
             omitted="The design has no SISO nominal loop to analyse.",
         )
-    tables, figure_list = [], []
+    tables, figure_list, paragraphs = [], [], []
+    if channels:
+        mu = run.synthesis.mu_peak
+        claim = (
+            f"the certified μ peak {fmt(mu)} < 1 implies that every curve lies below 0 dB at "
+            "every frequency"
+            if mu is not None and mu < 1
+            else "they lie below 0 dB at every frequency only when the certified μ peak is below 1"
+        )
+        figure_list.append(
+            figs.make(
+                "fig-channels",
+                figures.weighted_channels_figure(channels),
+                "The weighted closed-loop channels that μ bounds: the uncertainty block "
+                "(robust stability) and each entry of the performance block (nominal "
+                f"performance) of the unscaled loop P.lft(K), z ← w; {claim}. The "
+                "cross terms between the blocks are bounded only after D-scaling, which is "
+                "why γ, the unscaled H∞ norm, may exceed 1 while μ < 1.",
+            )
+        )
     if loops:
         bounds = weight_bounds(run, loops)
-        pairing = "; ".join(f"{k} with 1/|{v[0]}|" for k, v in bounds.items())
+        pairing = "; ".join(f"{k} with 1/|{v[0]}| ({v[2]})" for k, v in bounds.items())
+        unbounded = [name for name in loops if name not in bounds]
+        caption = "S, T and KS of the nominal loop"
+        if pairing:
+            caption += f"; dashed, the exact bound each meets when μ < 1: {pairing}"
+        if unbounded and bounds:
+            caption += (
+                f". {', '.join(unbounded)} has no weight of its own in this interconnection"
+                + (
+                    " (W2 weights the attitude: G·S·W0 from the disturbance, z2 ← w)"
+                    if "S" in unbounded
+                    else ""
+                )
+            )
         figure_list.append(
             figs.make(
                 "fig-loops",
-                figures.closed_loop_figure(loops, bounds),
-                "S, T and KS of the nominal loop"
-                + (f", dashed: {pairing}" if pairing else "")
-                + " (a visual guide: a weight of the generalized plant may act on a product).",
+                figures.closed_loop_figure(loops, {k: v[:2] for k, v in bounds.items()}),
+                caption + ".",
             )
         )
     if margins is not None:
@@ -388,14 +472,24 @@ def _closed_loop(run, figs: FigureCounter) -> Section:
             ("disk phase margin", f"{fmt(margins.disk_phase_margin_deg)}°"),
         )
         tables.append(Table(("margin", "value"), rows, "Stability margins of L"))
+        note = _no_gain_crossover_note(run, margins)
+        if note:
+            paragraphs.append(note)
     elif run.margins:
-        tables.append(
-            Table(
-                ("margin", "value"),
-                tuple((k, fmt(v)) for k, v in run.margins.items()),
-                "Stability margins",
-            )
-        )
+        m = run.summary.get("margins") or run.margins
+        rows = [
+            ("gain margin", margin_text(m.get("gain_margin"), m.get("phase_crossover"))),
+            (
+                "phase margin",
+                margin_text(m.get("phase_margin_deg"), m.get("gain_crossover"), "°"),
+            ),
+        ]
+        rows += [
+            (k, fmt(v))
+            for k, v in run.margins.items()
+            if k not in ("gain_margin", "phase_margin_deg")
+        ]
+        tables.append(Table(("margin", "value"), tuple(rows), "Stability margins"))
     if run.step_info:
         tables.append(
             Table(
@@ -405,7 +499,11 @@ def _closed_loop(run, figs: FigureCounter) -> Section:
             )
         )
     return Section(
-        "closed-loop", "Closed-loop analysis", tables=tuple(tables), figures=tuple(figure_list)
+        "closed-loop",
+        "Closed-loop analysis",
+        paragraphs=tuple(paragraphs),
+        tables=tuple(tables),
+        figures=tuple(figure_list),
     )
 
 
@@ -416,41 +514,82 @@ def _validation(run, figs: FigureCounter) -> Section:
             "Nonlinear validation",
             omitted="The recipe has no nonlinear simulation scenario.",
         )
-    rows = tuple(
-        (
-            sim.scenario_name,
-            sim.controller_name,
-            "not recovered" if sim.recovery_time_s is None else fmt(sim.recovery_time_s),
-            fmt(sim.energy),
-            fmt(list(sim.terminal_attitude_error_deg), 3),
-            fmt(list(sim.terminal_rate_error_deg_s), 3),
-            fmt(sim.wall_time_s, 3),
+    entries = run.summary.get("simulations") or [{} for _ in run.simulations]
+    rows, actuator_rows = [], []
+    for sim, entry in zip(run.simulations, entries, strict=True):
+        verdict = (entry.get("verdict") or {}).get("met")
+        rows.append(
+            (
+                sim.scenario_name,
+                f"seed {sim.seed}",
+                "not judged" if verdict is None else ("MET" if verdict else "NOT MET"),
+                "not recovered" if sim.recovery_time_s is None else fmt(sim.recovery_time_s),
+                fmt(list(sim.terminal_attitude_error_deg), 4),
+                fmt(list(sim.terminal_rate_error_deg_s), 3),
+            )
         )
-        for sim in run.simulations
-    )
+        box = entry.get("attitude_box") or {}
+        held = box.get("held_from_s")
+        actuator_rows.append(
+            (
+                f"{sim.scenario_name}, seed {sim.seed}",
+                fmt(sim.energy),
+                fmt(sim.energy_total),
+                fmt(list(getattr(sim, "saturation_duty", ())), 3),
+                "outside at the end" if held is None else f"from {fmt(held)} s",
+                fmt(sim.wall_time_s, 3),
+            )
+        )
     table = Table(
         (
             "scenario",
-            "controller",
+            "seed",
+            "criterion",
             "recovery time (s)",
-            "energy (A²·m²·s)",
-            "terminal attitude error (deg)",
+            "terminal attitude error, roll pitch yaw (deg)",
             "terminal rate error (deg/s)",
+        ),
+        tuple(rows),
+        "Nonlinear validation: the mission criterion of each run",
+    )
+    limit = getattr(run.simulations[0], "max_dipole_A_m2", None)
+    box_deg = run.recipe.gate.simulations.attitude_box_deg or 20.0
+    actuators = Table(
+        (
+            "run",
+            "energy to recovery (A²·m²·s)",
+            "energy to the end (A²·m²·s)",
+            "saturation duty x, y, z",
+            f"inside ±{fmt(box_deg)}° to the end",
             "wall time (s)",
         ),
-        rows,
-        "Nonlinear validation (energy J of Chen 2009 eq. 35, up to recovery)",
+        tuple(actuator_rows),
+        "Actuator use over the whole scenario (energy J of Chen 2009 eq. 35; saturation duty: "
+        "fraction of the torquer ticks with that torquer at its limit"
+        + (f" ±{fmt(limit)} A·m²" if limit else "")
+        + ")",
+    )
+    paragraphs = tuple(
+        f"{v.label.removeprefix('simulations.')}: {v.text}." for v in run.gate.simulations
     )
     figure_list = tuple(
         figs.make(
             f"fig-sim-{index}",
-            figures.simulation_figure(sim),
+            figures.simulation_figure(sim, box_deg=box_deg),
             f"Time histories, {sim.controller_name} controller, scenario "
-            f"{sim.scenario_name}: attitude angles, body rates, dipole moments, field.",
+            f"{sim.scenario_name}: attitude angles (the ±{fmt(box_deg)}° box shaded), body "
+            "rates, dipole moments, field; dashed: the recovery time, dotted: the flight "
+            "software's phase changes (both named on the top panel).",
         )
         for index, sim in enumerate(run.simulations)
     )
-    return Section("validation", "Nonlinear validation", tables=(table,), figures=figure_list)
+    return Section(
+        "validation",
+        "Nonlinear validation",
+        paragraphs=paragraphs,
+        tables=(table, actuators),
+        figures=figure_list,
+    )
 
 
 def _paper(run) -> Section:
@@ -486,11 +625,10 @@ def _versions(run) -> Section:
             continue
     tables = [Table(("package", "version"), tuple((k, str(v)) for k, v in versions.items()))]
     if run.timings_s:
-        tables.append(
-            Table(
-                ("stage", "wall time (s)"), tuple((k, fmt(v, 3)) for k, v in run.timings_s.items())
-            )
-        )
+        rows = [(k, fmt(v, 3)) for k, v in run.timings_s.items()]
+        if "report" not in run.timings_s:
+            rows.append(("report", "n/a (this page is being written; magrobust design prints it)"))
+        tables.append(Table(("stage", "wall time (s)"), tuple(rows), "Wall time of each stage"))
     return Section("versions", "Versions", tables=tuple(tables))
 
 
@@ -508,4 +646,5 @@ def report_sections(run) -> tuple[Section, ...]:
         _validation(run, figs),
         _paper(run),
         _versions(run),
+        _recipe_text(run),
     )

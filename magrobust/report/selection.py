@@ -20,15 +20,17 @@ __all__ = [
     "key_figure",
     "run_figure",
     "weight_bounds",
+    "weighted_channels",
 ]
 
-# Weight namesthat bound a closed-loop function; drawn as 1/|W| beside it (a visual guide:
-# in a generalized plant a weight may act on a product such as W2·G·S·W0).
-_BOUND_NAMES = {
-    "S": ("Wp", "W2", "We", "Ws", "W_p", "W_e", "W_s"),
-    "T": ("Wunc", "Wi", "Wt", "Wdel", "W_t", "W_i"),
-    "KS": ("W1", "Wu", "Wks", "W_u", "W_ks"),
+# In Fig. 1 of Chen, Jing & Li (2009) (magrobust.lti.examples.fig1_plant), the closed-loop
+# functions that a single weight product bounds exactly once μ < 1, with the channel z ← w
+# that carries it (L = −G·Wact·K, S = 1/(1 + L), T = L/(1 + L)).
+_FIG1_BOUNDS = {
+    "T": (("Wunc",), "z_unc ← w_unc = −Wunc·T, robust stability"),
+    "KS": (("W1", "Wn"), "z1 ← n = W1·K·S·Wn"),
 }
+_FIG1_CHANNELS = ({"z_unc", "z1", "z2"}, {"w_unc", "w", "n"})
 
 
 def key_figure(run, figs: FigureCounter) -> Figure | None:
@@ -44,18 +46,29 @@ def key_figure(run, figs: FigureCounter) -> Figure | None:
     if loops:
         return figs.make(
             "fig-key",
-            figures.closed_loop_figure(loops, weight_bounds(run, loops)),
-            "Closed-loop functions of the final design.",
+            figures.closed_loop_figure(loops, _drawn(weight_bounds(run, loops))),
+            "Closed-loop functions of the final design (the bounds are explained under "
+            "Closed-loop analysis).",
         )
     if run.simulations:
         return figs.make(
             "fig-key",
-            figures.simulation_figure(run.simulations[0]),
-            "First nonlinear validation run.",
+            figures.simulation_figure(run.simulations[0], box_deg=_box(run)),
+            "First nonlinear validation run (detailed under Nonlinear validation).",
         )
     if design_weights(run):
         return figs.make("fig-key", figures.weights_figure(design_weights(run)), "Design weights.")
     return None
+
+
+def _box(run) -> float | None:
+    """The half-width of the gate's attitude box (deg), shaded in the simulation figure."""
+    return run.recipe.gate.simulations.attitude_box_deg
+
+
+def _drawn(bounds: dict) -> dict:
+    """The (label, W) pairs closed_loop_figure draws."""
+    return {name: value[:2] for name, value in bounds.items()}
 
 
 def design_weights(run) -> dict:
@@ -83,15 +96,52 @@ def closed_loop_functions(run) -> dict:
 
 
 def weight_bounds(run, loops) -> dict:
-    """For each closed-loop function, the design weight that bounds it, as (name, W)."""
+    """For each closed-loop function with an exact weight bound, ``(label, W, channel)``.
+
+    Only where the interconnection makes the bound exact: in Fig. 1, ``|T| < 1/|Wunc|``
+    (robust stability) and ``|KS| < 1/|W1·Wn|`` (the noise-to-control channel) hold whenever
+    μ < 1.  S has no weight of its own there (W2 weights G·S·W0), so it gets no dashed line.
+    """
     weights = design_weights(run)
+    P = run.augmented_plant
+    if P is None or (set(P.z), set(P.w)) != _FIG1_CHANNELS:
+        return {}
     bounds = {}
     for name in loops:
-        for weight_name in _BOUND_NAMES.get(name, ()):
-            if weight_name in weights:
-                bounds[name] = (weight_name, weights[weight_name])
-                break
+        if name not in _FIG1_BOUNDS:
+            continue
+        names, channel = _FIG1_BOUNDS[name]
+        if all(n in weights for n in names):
+            product = weights[names[0]]
+            for other in names[1:]:
+                product = product * weights[other]
+            bounds[name] = ("·".join(names), product, channel)
     return bounds
+
+
+def weighted_channels(run) -> list:
+    """The entries of the unscaled closed loop P.lft(K) that μ < 1 bounds below 1.
+
+    For each block of the structure (MATLAB format: a full ``[R, C]`` block takes C outputs
+    z and R inputs w; a repeated scalar ``[±N, 0]`` N of each), the diagonal block of the
+    closed loop from its w to its z; μ < 1 implies that each entry has magnitude below 1 at
+    every frequency (μ is at least the μ of each diagonal block).  Returns a list of
+    ``("z ← w", SISO system)``; empty without a generalized plant and block structure.
+    """
+    P = run.augmented_plant
+    loop = getattr(run.synthesis.result, "closed_loop", None)
+    if P is None or loop is None or P.blocks is None:
+        return []
+    channels = []
+    z0 = w0 = 0
+    for rows, cols in P.blocks:
+        n_w = abs(rows)
+        n_z = cols if cols > 0 else abs(rows)
+        for i in range(z0, z0 + n_z):
+            for j in range(w0, w0 + n_w):
+                channels.append((f"{P.z[i]} ← {P.w[j]}", loop[i, j]))
+        z0, w0 = z0 + n_z, w0 + n_w
+    return channels
 
 
 FIGURE_NAMES = (
@@ -140,11 +190,11 @@ def run_figure(run, name: str):
         ),
         "closed_loop": (
             bool(loops),
-            lambda: figures.closed_loop_figure(loops, weight_bounds(run, loops)),
+            lambda: figures.closed_loop_figure(loops, _drawn(weight_bounds(run, loops))),
         ),
         "simulation": (
             bool(run.simulations),
-            lambda: figures.simulation_figure(run.simulations[0]),
+            lambda: figures.simulation_figure(run.simulations[0], box_deg=_box(run)),
         ),
     }
     if name not in makers:

@@ -2,38 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 import control
 import numpy as np
 
+from magrobust.pipeline.display import fmt  # one formatter for the CLI, report and gate
+
 __all__ = ["fmt", "order_of", "roots_text", "transfer_text"]
-
-
-def fmt(value, digits: int = 5) -> str:
-    """A number for a table: ``digits`` significant digits, ``—`` for None, complex as a±bj."""
-    if value is None:
-        return "—"
-    if isinstance(value, bool | str):
-        return str(value)
-    if isinstance(value, complex | np.complexfloating):
-        if abs(value.imag) < 1e-12 * max(1.0, abs(value.real)):
-            return fmt(value.real, digits)
-        sign = "+" if value.imag >= 0 else "−"
-        return f"{fmt(value.real, digits)} {sign} {fmt(abs(value.imag), digits)}j"
-    if isinstance(value, int | np.integer):
-        return str(int(value))
-    if isinstance(value, float | np.floating):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "∞" if value > 0 else "−∞"
-        return f"{value:.{digits}g}"
-    if isinstance(value, list | tuple | np.ndarray):
-        return "(" + ", ".join(fmt(v, digits) for v in value) + ")"
-    if isinstance(value, dict):
-        return "; ".join(f"{key} = {fmt(item, digits)}" for key, item in value.items())
-    return str(value)
 
 
 def roots_text(values) -> str:

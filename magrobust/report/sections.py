@@ -11,6 +11,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 import control
 
+from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
 from magrobust.report import figures
 from magrobust.report.layout import FigureCounter, Section, Table
 from magrobust.report.selection import (
@@ -21,7 +22,6 @@ from magrobust.report.selection import (
     weight_bounds,
     weighted_channels,
 )
-from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
 from magrobust.report.text import fmt, order_of, roots_text, transfer_text
 
 __all__ = ["SECTION_IDS", "report_sections"]

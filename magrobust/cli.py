@@ -257,10 +257,9 @@ def _check(args) -> int:
         label = {"passed": "PASS", "failed": "FAIL", "error": "ERROR"}[verdict.status]
         details = "; ".join(verdict.lines)
         stream = sys.stdout if verdict.status == "passed" else sys.stderr
-        print(
-            f"{label} {verdict.name} ({verdict.target}){': ' if details else ''}{details}",
-            file=stream,
-        )
+        # an input error already starts with the file's path: do not print it twice
+        where = "" if details.startswith(f"{verdict.target}:") else f" ({verdict.target})"
+        print(f"{label} {verdict.name}{where}{': ' if details else ''}{details}", file=stream)
     if args.junit is not None:
         _write_junit(args.junit, verdicts)
     if any(v.status == "error" for v in verdicts):
@@ -373,32 +372,82 @@ def _summary_rows(summary: dict, timings_s: dict) -> list[tuple[str, str]]:
 
 def _print_summary(run) -> None:
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     summary = run.summary
-    table = Table(title=f"{run.name}: {summary['synthesis']['method']}", show_header=False)
+    title = escape(f"{run.name}: {summary['synthesis']['method']}")
+    table = Table(title=title, show_header=False)
     table.add_column("quantity")
     table.add_column("value", overflow="fold")
-    for row in _summary_rows(summary, run.timings_s):
-        table.add_row(*row)
+    for label, text in _summary_rows(summary, run.timings_s):
+        table.add_row(escape(label), escape(text))  # "[seed 2009]" is text, not markup
     Console().print(table)
+
+
+_COMPARE_LEGEND = (
+    "t_rec: recovery time; J_rec / J_end: energy J of eq. (35) to recovery / to the end "
+    "(A² m² s); sat: saturation duty per torquer (x, y, z); attitude, rate: terminal errors "
+    "(roll, pitch, yaw in °; °/s); mission: the simulation's criterion; γ: unscaled H∞ norm; "
+    "μ: certified μ peak"
+)
+
+
+def _wrap_items(items, width: int, indent: str = "  ") -> list[str]:
+    """Items joined by three spaces, a new line where the next would pass ``width``.
+
+    An item never breaks inside a number: only an item longer than a line breaks, after one
+    of the ", " of its vector.
+    """
+    lines, line = [], indent
+    for item in items:
+        pieces = [item]
+        if len(indent) + len(item) > width and ", " in item:
+            parts = item.split(", ")
+            pieces = [part + ("," if k < len(parts) - 1 else "") for k, part in enumerate(parts)]
+        for piece in pieces:
+            gap = "" if line == indent else ("   " if piece is pieces[0] else " ")
+            if line != indent and len(line) + len(gap) + len(piece) > width:
+                lines.append(line)
+                line, gap = indent + ("" if piece is pieces[0] else "  "), ""
+            line += gap + piece
+    if line.strip():
+        lines.append(line)
+    return lines
+
+
+def _comparison_lines(rows, width: int) -> list[str]:
+    """The comparison as text blocks, one per row: readable at any width, in a pipe too."""
+    lines = []
+    for row in rows:
+        lines.append(f"{row.design} ({row.method}) · {row.scenario} · {row.controller}")
+        items = [
+            f"γ {row.gamma}",
+            f"μ {row.mu_peak}",
+            f"t_rec {row.recovery_time_s}" + (" s" if row.recovery_time_s[:1].isdigit() else ""),
+            f"J_rec {row.energy}",
+            f"J_end {row.energy_total}",
+            f"sat {row.saturation_duty}",
+            f"attitude {row.attitude_error_deg}°",
+            f"rate {row.rate_error_deg_s}°/s",
+            f"mission {row.mission}",
+            f"gate {row.gate}",
+        ]
+        lines += _wrap_items(items, width)
+    import textwrap
+
+    lines += ["", *textwrap.wrap(_COMPARE_LEGEND, width)]
+    return lines
 
 
 def _print_comparison(rows) -> None:
-    from dataclasses import fields
-
-    from rich.console import Console
-    from rich.table import Table
+    import shutil
 
     if not rows:
         return
-    names = [f.name for f in fields(rows[0])]
-    table = Table(title="magrobust compare")
-    for name in names:
-        table.add_column(name)
-    for row in rows:
-        table.add_row(*(str(getattr(row, name)) for name in names))
-    Console().print(table)
+    width = max(40, shutil.get_terminal_size(fallback=(80, 24)).columns)
+    print("magrobust compare")
+    print("\n".join(_comparison_lines(rows, width)))
 
 
 if __name__ == "__main__":

@@ -261,19 +261,25 @@ def _one_simulation(spec, simulation: dict) -> list[GateCheck]:
 
 
 def _verdict_text(met: bool, checks, simulation: dict, quick: bool) -> str:
+    """``criterion MET: …`` or ``criterion NOT MET: <failed>; held: <passed>``, then the
+    terminal errors: the sentence the CLI, the report and summary.json share."""
     head = "criterion MET" if met else "criterion NOT MET"
     if quick and simulation.get("duration_s") is not None:
         head += f" (quick run: the scenario cut to {fmt(simulation['duration_s'])} s)"
-    if met:
-        shown = [c.message.split(": ", 1)[-1] for c in checks]
-    else:
-        shown = [c.message.split(": ", 1)[-1] for c in checks if not c.passed]
+
+    def said(check):
+        return check.message.split(": ", 1)[-1]
+
+    parts = [said(c) for c in checks if not c.passed]
+    held = [said(c) for c in checks if c.passed]
+    if held:
+        parts.append(("held: " if parts else "") + "; ".join(held))
     attitude = simulation.get("terminal_attitude_error_deg")
     rate = simulation.get("terminal_rate_error_deg_s")
-    terminal = (
-        f"terminal attitude error (roll, pitch, yaw) {fmt(attitude, 4)}°, rate {fmt(rate, 3)}°/s"
+    parts.append(
+        f"terminal attitude error (roll, pitch, yaw) {fmt(attitude)}°, rate {fmt(rate)}°/s"
     )
-    return f"{head}: " + "; ".join([*shown, terminal])
+    return f"{head}: " + "; ".join(parts)
 
 
 def _simulation_checks(

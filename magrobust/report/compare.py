@@ -18,6 +18,7 @@ from pathlib import Path
 from markupsafe import Markup
 
 from magrobust.errors import InvalidInputError
+from magrobust.pipeline.display import not_applicable, not_available
 from magrobust.report.files import ReportFiles, write_page
 from magrobust.report.html import _ENVIRONMENT, fmt
 
@@ -45,6 +46,9 @@ class ComparisonRow:
     attitude_error_deg: str
     rate_error_deg_s: str
     gate: str
+    mission: str = "n/a"
+    energy_total: str = "n/a"
+    saturation_duty: str = "n/a"
 
 
 def load_summary(path: str | Path) -> dict:
@@ -83,36 +87,50 @@ def comparison_rows(summaries: Sequence) -> tuple[ComparisonRow, ...]:
         summary = _as_summary(item)
         synthesis = summary.get("synthesis") or {}
         gate = summary.get("gate") or {}
+        method = synthesis.get("method")
+        classical = method in ("pd", "quasi_pd", "pid")
         common = {
             "design": summary["name"],
-            "method": str(synthesis.get("method", "—")),
-            "gamma": fmt(synthesis.get("gamma"), 4),
-            "mu_peak": fmt(synthesis.get("mu_peak"), 4),
+            "method": str(method) if method else not_available("no method"),
+            "gamma": not_applicable(str(method)) if classical else fmt(synthesis.get("gamma"), 4),
+            "mu_peak": not_applicable(str(method))
+            if classical
+            else fmt(synthesis.get("mu_peak"), 4),
             "gate": "passed" if gate.get("passed") else "FAILED",
         }
         simulations = summary.get("simulations") or []
         if not simulations:
+            none = not_applicable("no simulation")
             rows.append(
                 ComparisonRow(
-                    controller="—",
+                    controller=none,
                     scenario="no simulation",
-                    recovery_time_s="—",
-                    energy="—",
-                    attitude_error_deg="—",
-                    rate_error_deg_s="—",
+                    recovery_time_s=none,
+                    energy=none,
+                    attitude_error_deg=none,
+                    rate_error_deg_s=none,
+                    mission=none,
+                    energy_total=none,
+                    saturation_duty=none,
                     **common,
                 )
             )
         for sim in simulations:
             recovery = sim.get("recovery_time_s")
+            verdict = sim.get("verdict")
             rows.append(
                 ComparisonRow(
-                    controller=str(sim.get("controller", "—")),
-                    scenario=str(sim.get("scenario", "—")),
+                    controller=str(sim.get("controller", not_available())),
+                    scenario=str(sim.get("scenario", not_available())),
                     recovery_time_s="not recovered" if recovery is None else fmt(recovery, 4),
                     energy=fmt(sim.get("energy"), 4),
                     attitude_error_deg=fmt(sim.get("terminal_attitude_error_deg"), 3),
                     rate_error_deg_s=fmt(sim.get("terminal_rate_error_deg_s"), 3),
+                    mission=not_available("not judged")
+                    if not verdict
+                    else ("MET" if verdict["met"] else "NOT MET"),
+                    energy_total=fmt(sim.get("energy_total"), 4),
+                    saturation_duty=fmt(sim.get("saturation_duty"), 2),
                     **common,
                 )
             )
@@ -146,15 +164,18 @@ def published_rows(summaries: Sequence, paper: str) -> tuple[ComparisonRow, ...]
             ComparisonRow(
                 design="Chen, Jing & Li (2009), Table I",
                 method=method,
-                gamma="—",
-                mu_peak="—",
+                gamma=not_available("not printed"),
+                mu_peak=not_available("not printed"),
                 controller=method,
                 scenario="magnetic storm",
                 recovery_time_s=fmt(recovery, 4),
                 energy=fmt(energy, 4),
                 attitude_error_deg=fmt(list(attitude), 4),
                 rate_error_deg_s=fmt(list(rate), 4),
-                gate="—",
+                gate=not_applicable("published"),
+                mission=not_applicable("published"),
+                energy_total=not_available("not printed"),
+                saturation_duty=not_available("not printed"),
             )
         )
     return tuple(rows)

@@ -50,9 +50,11 @@ _RC = {
 }
 
 
-def _figure(nrows: int = 1, ncols: int = 1, height_in: float = 3.4, **kwargs):
+def _figure(
+    nrows: int = 1, ncols: int = 1, height_in: float = 3.4, *, top_in: float = 0.3, **kwargs
+):
     """A figure with fixed margins in inches (constrained layout costs a third of the time)."""
-    left, right, top, bottom, gap_x, gap_y = 0.8, 0.15, 0.3, 0.5, 0.8, 0.3
+    left, right, top, bottom, gap_x, gap_y = 0.8, 0.15, top_in, 0.5, 0.8, 0.3
     with matplotlib.rc_context(_RC):
         fig = Figure(figsize=(_WIDTH_IN, height_in))
         axes = fig.subplots(nrows, ncols, squeeze=False, **kwargs)
@@ -372,11 +374,14 @@ def weighted_channels_figure(channels) -> Figure:
     omega = _decade_grid([sys for _, sys in channels])
     fig, axes = _figure()
     ax = axes[0, 0]
+    top = 0.0
     for index, (label, sys) in enumerate(channels):
         with np.errstate(divide="ignore"):
             magnitude_db = 20 * np.log10(_siso_magnitude(sys, omega))
+        top = max(top, float(np.max(magnitude_db[np.isfinite(magnitude_db)], initial=top)))
         ax.semilogx(omega, magnitude_db, color=f"C{index % 10}", label=label)
     ax.axhline(0.0, color="k", lw=0.8, ls="--", label="0 dB: the bound μ < 1 implies")
+    ax.set_ylim(top - 80.0, top + 10.0)  # the 80 dB below the peak, where the bound matters
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("|z/w| (dB)")
     ax.set_title("Weighted closed-loop channels bounded by μ")
@@ -423,7 +428,7 @@ def simulation_figure(simulation, *, box_deg: float | None = None) -> Figure:
     """
     t = np.asarray(simulation.t_s, dtype=float)
     events = tuple(getattr(simulation, "events", ()) or ())
-    fig, axes = _figure(len(_SIM_PANELS), 1, height_in=8.0, sharex=True)
+    fig, axes = _figure(len(_SIM_PANELS), 1, height_in=8.4, top_in=0.75, sharex=True)
     recovery = getattr(simulation, "recovery_time_s", None)
     for row, (ax, (key, ylabel, scale, labels)) in enumerate(
         zip(axes[:, 0], _SIM_PANELS, strict=True)
@@ -444,7 +449,10 @@ def simulation_figure(simulation, *, box_deg: float | None = None) -> Figure:
             ax.axvline(recovery, color="k", lw=0.7, ls="--", label=label)
         for time_s, _phase in events:
             ax.axvline(time_s, color="0.5", lw=0.6, ls=":")
-        ax.legend(fontsize=7, ncols=3, loc="upper right")
+        if row == 0:  # above the panel, clear of the markers and their names
+            ax.legend(fontsize=7, ncols=6, loc="lower center", bbox_to_anchor=(0.5, 1.0))
+        else:
+            ax.legend(fontsize=7, ncols=3, loc="upper right")
     marks = list(events)
     if recovery is not None:
         marks.append((recovery, "recovered"))
@@ -464,6 +472,6 @@ def simulation_figure(simulation, *, box_deg: float | None = None) -> Figure:
     title = (
         f"{getattr(simulation, 'controller_name', '')} — {getattr(simulation, 'scenario_name', '')}"
     )
-    axes[0, 0].set_title(title.strip(" —") or "Nonlinear simulation")
+    fig.suptitle(title.strip(" —") or "Nonlinear simulation", y=1 - 0.05 / 8.4, va="top")
     axes[-1, 0].set_xlabel("time (s)")
     return fig

@@ -10,6 +10,7 @@ import math
 from importlib.metadata import PackageNotFoundError, version
 
 import control
+import numpy as np
 
 from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
 from magrobust.report import figures
@@ -394,14 +395,24 @@ def _no_gain_crossover_note(run, margins) -> str | None:
         f"The loop gain |L(jω)| never crosses 1{peak}: the phase margin is ∞ by definition "
         "(no gain crossover), not a sign of a good design. The controller never dominates "
         "the loop at any frequency, so the closed loop stays close to the open loop (S ≈ 1) "
-        "and its behaviour is set by the plant itself"
-        + (
-            f"; the gain margin {fmt(margins.gain_margin)} is where the phase crosses −180°"
-            if math.isfinite(margins.phase_crossover_rad_s)
-            else ""
-        )
-        + "."
+        "and its behaviour is set by the plant itself" + _dc_crossing(L, margins) + "."
     )
+
+
+def _dc_crossing(L, margins) -> str:
+    """What the gain margin means when the phase crosses −180° (at ω = 0 in particular)."""
+    if not math.isfinite(margins.phase_crossover_rad_s):
+        return ""
+    text = f"; the gain margin {fmt(margins.gain_margin)} is where the phase crosses −180°"
+    if margins.phase_crossover_rad_s == 0 and L is not None:
+        dc = float(np.real(control.dcgain(L)))
+        if dc < 0:
+            text += (
+                f", at 0 rad/s: L(0) = {fmt(dc, 3)} < 0, the controller's static gain works "
+                "against the plant's own stiffness, and a loop gain "
+                f"{fmt(margins.gain_margin, 3)} times larger would make the loop unstable"
+            )
+    return text
 
 
 def _closed_loop(run, figs: FigureCounter) -> Section:

@@ -34,15 +34,17 @@ def _flagship_copy(tmp_path: Path, *, replace=(), name="chen2009_mu") -> Path:
 
 def test_check_passes_on_the_shipped_designs_with_junit(tmp_path, capsys):
     junit = tmp_path / "gate.xml"
-    assert main(["check", str(DESIGNS), "--quick", "--junit", str(junit)]) == 0
-    out = capsys.readouterr().out
-    assert out.count("PASS") == 5
+    # issue 14: in quick mode the three storm designs cannot meet their mission (600 s runs)
+    assert main(["check", str(DESIGNS), "--quick", "--junit", str(junit)]) == 1
+    captured = capsys.readouterr()
+    out = captured.out
+    assert out.count("PASS") == 2 and captured.err.count("FAIL ") == 3
     root = ET.parse(junit).getroot()
     cases = root.findall("./testsuite/testcase")
     assert sorted(case.get("name") for case in cases) == sorted(
         p.stem for p in DESIGNS.glob("*.yaml")
     )
-    assert not root.findall(".//failure") and not root.findall(".//error")
+    assert len(root.findall(".//failure")) == 3 and not root.findall(".//error")
 
 
 def test_check_fails_when_w2_is_100_times_larger(tmp_path, capsys):
@@ -120,7 +122,8 @@ def flagship_reports(tmp_path_factory):
     folders = []
     for index in range(2):
         out = tmp / f"run{index}"
-        assert main(["design", str(path), "--quick", "--out", str(out), "--no-progress"]) == 0
+        # issue 14: design exits 1 when the gate fails, as the quick storm run does
+        assert main(["design", str(path), "--quick", "--out", str(out), "--no-progress"]) == 1
         folders.append(out)
     return folders
 

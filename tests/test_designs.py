@@ -26,7 +26,9 @@ def test_storm_scenario_runs_quickly(name):
     assert entry["scenario"] == "storm" and entry["seed"] == 2009
     assert math.isfinite(entry["energy"]) and entry["energy"] >= 0
     assert len(entry["terminal_attitude_error_deg"]) == 3
-    assert run.gate.passed
+    # issue 14: the 600 s quick run cannot meet the mission criterion, and the gate says so
+    assert not run.gate.passed and not entry["verdict"]["met"]
+    assert "quick run: the scenario cut to 600 s" in entry["verdict"]["text"]
 
 
 @pytest.mark.parametrize("name", ["cubesat_pid", "sp_distillation_musyn"])

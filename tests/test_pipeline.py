@@ -37,9 +37,10 @@ def test_flagship_synthesis(flagship):
     assert s.mu_lower_peak <= s.mu_peak < 1.0
     assert flagship.controller_continuous.nstates == 5
     assert flagship.controller_discrete.dt == 0.1
-    assert flagship.gate.passed
+    # issue 14: without its simulations the mission cannot be judged, so the gate fails
+    assert flagship.gate.reasons == ("simulations is not available",)
     paper = {p.quantity: p for p in flagship.paper_comparison}
-    assert paper["γ (certified μ)"].paper == 0.9986310
+    assert paper["certified μ (the paper's γ, D-scaled)"].paper == 0.9986310
     assert paper["recovery time"].ours is None  # not simulated in this run
     # Table I's recovery time again, beside the ±20° box entry its terminal errors imply.
     at_box = paper["recovery time at the ±20° entry Table I implies"]
@@ -77,7 +78,7 @@ def test_flagship_summary_contract(flagship):
     assert summary["synthesis"]["mu_peak"] == pytest.approx(flagship.synthesis.mu_peak, rel=1e-11)
     continuous = summary["controller"]["continuous"]
     assert len(continuous["poles"]) == 5 and all(len(p) == 2 for p in continuous["poles"])
-    assert summary["gate"] == {"passed": True, "reasons": []}
+    assert summary["gate"] == {"passed": False, "reasons": ["simulations is not available"]}
     keys = [a["key"] for a in summary["assumptions"]]
     assert {"plant.a0", "plant.a1", "plant.b0"} <= set(keys)
 
@@ -113,7 +114,9 @@ def test_gate_defaults_apply_only_where_the_method_has_the_number():
     pd = {"synthesis": {"method": "pd", "gamma": None, "mu_peak": None}, "simulations": []}
     assert evaluate_gate(Gate(), pd).passed
     explicit = Gate(mu_peak_max=1.0)
-    assert evaluate_gate(explicit, pd).reasons == ("synthesis.mu_peak is not available",)
+    assert evaluate_gate(explicit, pd).reasons == (
+        "synthesis.mu_peak is not available (pd: no generalized plant)",
+    )
 
 
 def test_gate_on_simulations():

@@ -190,8 +190,8 @@ MALFORMED = [
     ),
     (
         "string for number",
-        _replace(FLAGSHIP, "gamma_max: 1.0", 'gamma_max: "1.0"'),
-        "gate.gamma_max",
+        _replace(FLAGSHIP, "mu_peak_max: 1.0", 'mu_peak_max: "1.0"'),
+        "gate.mu_peak_max",
         "number",
     ),
     (

@@ -218,6 +218,7 @@ def test_html_holds_every_section_and_figure(mu_run, mu_page):
         "fig-dscales",
         "fig-pz",
         "fig-kbode",
+        "fig-channels",  # issue 14: the weighted channels μ bounds
         "fig-loops",
         "fig-sim-0",
     ]
@@ -271,9 +272,10 @@ def test_inapplicable_sections_are_one_line_notes(pid_run, hinf_run, tmp_path):
     hinf_page = render_html(hinf_run)
     hinf = _parse(hinf_page)
     omitted = {name for name, flag in hinf.sections.items() if flag}
-    assert omitted == {"closed-loop", "validation", "paper"}
+    # issue 14: the MIMO H∞ design now shows the weighted channels μ bounds
+    assert omitted == {"validation", "paper"}
     assert "<caption>D-K iteration</caption>" not in hinf_page
-    assert hinf_page.count('class="omitted"') == 3
+    assert hinf_page.count('class="omitted"') == 2
 
 
 def test_pdf_has_the_pages_and_text(mu_run, mu_report):
@@ -309,8 +311,9 @@ def test_pdf_has_the_pages_and_text(mu_run, mu_report):
         4: "D scalings: computed and fitted",
         5: "Poles and zeros of K(z)",
         6: "Controller frequency response",
-        7: "Closed loop against the inverse weights",
-        8: f"{mu_run.simulations[0].controller_name} — {mu_run.simulations[0].scenario_name}",
+        7: "Weighted closed-loop channels bounded by μ",
+        8: "Closed loop against the inverse weights",
+        9: f"{mu_run.simulations[0].controller_name} — {mu_run.simulations[0].scenario_name}",
     }
     for number, title in titles.items():
         (page_text,) = [text for text in texts if f"Figure {number}." in text]

@@ -15,6 +15,7 @@ import numpy as np
 __all__ = [
     "DIGITS",
     "fmt",
+    "gate_passed",
     "headline_rows",
     "margin_text",
     "not_applicable",
@@ -106,6 +107,16 @@ def synthesis_rows(summary: dict) -> list[tuple[str, str]]:
     ]
 
 
+def gate_passed(summary: dict) -> bool:
+    """The gate's verdict as the report and CLI print it: passed only when the gate says so
+    *and* no simulation failed its criterion (a summary that claims otherwise is not
+    believed)."""
+    gate = summary.get("gate") or {}
+    simulations = summary.get("simulations") or []
+    failed = any((s.get("verdict") or {}).get("met") is False for s in simulations)
+    return bool(gate.get("passed", True)) and not failed
+
+
 def headline_rows(summary: dict) -> list[tuple[str, str]]:
     """The first lines of the report and of the CLI summary: each simulation's verdict in
     words with its terminal errors, then the gate (from the summary document only)."""
@@ -118,8 +129,11 @@ def headline_rows(summary: dict) -> list[tuple[str, str]]:
         rows.append((label, verdict["text"] if verdict else not_available("not judged")))
     gate = summary.get("gate") or {}
     if "passed" in gate:
-        text = "PASSED" if gate["passed"] else "FAILED"
-        if gate.get("reasons"):
-            text += ": " + "; ".join(gate["reasons"])
+        text = "PASSED" if gate_passed(summary) else "FAILED"
+        reasons = list(gate.get("reasons") or ())
+        if gate["passed"] and text == "FAILED":
+            reasons.append("a simulation did not meet its criterion")
+        if reasons:
+            text += ": " + "; ".join(reasons)
         rows.append(("gate", text))
     return rows

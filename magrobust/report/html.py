@@ -16,7 +16,7 @@ from datetime import UTC, datetime
 import jinja2
 from markupsafe import Markup
 
-from magrobust.pipeline.display import headline_rows
+from magrobust.pipeline.display import gate_passed, headline_rows
 from magrobust.report.sections import SECTION_IDS, recipe_field, report_sections
 from magrobust.report.selection import FIGURE_NAMES, run_figure
 from magrobust.report.text import fmt, transfer_text
@@ -56,7 +56,7 @@ def render_html(run, *, generated_at: datetime | None = None) -> str:
         title=recipe_field(run, "report", "title"),
         source=recipe_field(run, "source"),
         sha256=run.recipe_sha256,
-        passed=run.gate.passed,
+        passed=gate_passed(run.summary) and run.gate.passed,
         headline=[row for row in headline_rows(run.summary) if row[0] != "gate"],
         sections=report_sections(run),
         generated_at=generated_at.strftime("%Y-%m-%d %H:%M UTC"),

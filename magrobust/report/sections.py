@@ -12,7 +12,7 @@ from importlib.metadata import PackageNotFoundError, version
 import control
 import numpy as np
 
-from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
+from magrobust.pipeline.display import gate_passed, headline_rows, margin_text, synthesis_rows
 from magrobust.report import figures
 from magrobust.report.layout import FigureCounter, Section, Table
 from magrobust.report.selection import (
@@ -47,7 +47,7 @@ _REPORT_PACKAGES = ("matplotlib", "jinja2", "weasyprint")
 
 def _summary(run, figs: FigureCounter) -> Section:
     summary = run.summary
-    verdict = "PASSED" if run.gate.passed else "FAILED"
+    verdict = "PASSED" if run.gate.passed and gate_passed(summary) else "FAILED"
     # The verdicts in words first (the same rows as the CLI summary), then the numbers.
     items = list(headline_rows(summary))
     items.append(("synthesis method", run.synthesis.method))
@@ -132,8 +132,9 @@ def _recipe(run) -> Section:
         paragraphs = ()
     elif run.defaults:
         paragraphs = (
-            f"The recipe states no assumptions of its own, but it leaves {len(run.defaults)} "
-            "values to defaults or papers (listed below).",
+            "The recipe lists no assumptions of its own; the "
+            f"{len(run.defaults)} values it does not set were taken from defaults or papers "
+            "(listed below).",
         )
     else:
         paragraphs = ("The recipe states no assumptions and takes no default values.",)

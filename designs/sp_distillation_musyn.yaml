@@ -34,9 +34,11 @@ discretization:
   method: tustin
 
 # The book's robust performance is just above 1 (μ ≈ 1.02 after its iterations), so the gate
-# bounds γ and μ at 1.1: the benchmark checks that the D-K iteration gets as close as the book.
+# bounds the certified μ at 1.1: the benchmark checks that the D-K iteration gets as close as
+# the book. γ, the H∞ norm of the unscaled closed loop (about 3.3), is reported, not gated:
+# D-K iteration does not promise it below 1.
 gate:
-  gamma_max: 1.1
+  gamma_max: null
   mu_peak_max: 1.1
 
 quick:

@@ -220,7 +220,10 @@ def _check_one(path: Path, kind: str, quick: bool) -> _Verdict:
             gate = summary.get("gate")
             if not isinstance(gate, dict) or not isinstance(gate.get("passed"), bool):
                 raise InvalidInputError(f"{path}/summary.json: gate: missing or not a verdict")
-            name, passed = str(summary["name"]), gate["passed"]
+            from magrobust.pipeline.display import gate_passed
+
+            # a simulation that failed its criterion fails the gate, whatever "passed" says
+            name, passed = str(summary["name"]), gate_passed(summary)
             lines = tuple(str(reason) for reason in gate.get("reasons") or ())
         else:
             from magrobust.pipeline.gate import gate_needs_simulation

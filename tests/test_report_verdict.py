@@ -113,7 +113,11 @@ def test_unset_weights_of_a_robust_design_are_listed_as_the_papers(mu_quick, tmp
 
     # the flagship sets every weight: none is listed
     assert not [d for d in mu_quick.defaults if d.key.startswith("weights.")]
-    text = (DESIGNS / "chen2009_mu.yaml").read_text().replace('  W2: "(356*s + 0.356)/(s + 0.12)"\n', "")
+    text = (
+        (DESIGNS / "chen2009_mu.yaml")
+        .read_text()
+        .replace('  W2: "(356*s + 0.356)/(s + 0.12)"\n', "")
+    )
     path = tmp_path / "mu.yaml"
     path.write_text(text)
     recipe = load_recipe(path).recipe
@@ -121,7 +125,9 @@ def test_unset_weights_of_a_robust_design_are_listed_as_the_papers(mu_quick, tmp
     assert listed["weights.W2"].value == "(356*s + 0.356)/(s + 0.12)"
     assert "section V.A" in listed["weights.W2"].source
     assert "weights.W1" not in listed
-    assert not [k for k in taken_defaults(recipe, weights_used=False) if k.key.startswith("weights")]
+    assert not [
+        k for k in taken_defaults(recipe, weights_used=False) if k.key.startswith("weights")
+    ]
 
 
 # -- point 7: one formatter, the same values everywhere -------------------------------------
@@ -130,7 +136,10 @@ def test_unset_weights_of_a_robust_design_are_listed_as_the_papers(mu_quick, tmp
 def test_missing_and_not_applicable_values_are_words_not_dashes(pd_quick, capsys):
     assert fmt(None) == "n/a" and not_available("quick") == "n/a (quick)"
     rows = dict(_summary_rows(pd_quick.summary, {}))
-    assert rows["γ (H∞ norm of the unscaled closed loop)"] == "not applicable (pd: no generalized plant)"
+    assert (
+        rows["γ (H∞ norm of the unscaled closed loop)"]
+        == "not applicable (pd: no generalized plant)"
+    )
     assert rows["μ peak (certified upper bound)"] == "not applicable (pd: no generalized plant)"
     html = render_html(pd_quick).replace("&#39;", "'")
     shared = [label for label in rows if label.startswith(("simulation", "γ", "μ", "gate"))]
@@ -175,7 +184,9 @@ def test_weighted_channels_are_drawn_and_below_0_db_when_mu_below_1(mu_quick):
     assert "1/|W2|" not in html  # S is no longer drawn against W2, which does not bound it
 
 
-def test_compare_is_readable_at_80_columns_and_in_a_pipe(pd_quick, mu_quick, monkeypatch, capsys, tmp_path):
+def test_compare_is_readable_at_80_columns_and_in_a_pipe(
+    pd_quick, mu_quick, monkeypatch, capsys, tmp_path
+):
     rows = comparison_rows([pd_quick.summary, mu_quick.summary])
     lines = _comparison_lines(rows, 80)
     assert max(len(line) for line in lines) <= 80
@@ -252,7 +263,9 @@ def test_recovery_marker_is_labelled():
     assert f"recovered at {result.recovery_time_s:.5g} s" in svg
 
 
-@pytest.mark.skipif(shutil.which("pdftotext") is None, reason="pdftotext (poppler) is not installed")
+@pytest.mark.skipif(
+    shutil.which("pdftotext") is None, reason="pdftotext (poppler) is not installed"
+)
 def test_pdf_pages_end_with_the_appendix_and_no_page_holds_only_the_stage_table(pd_quick, tmp_path):
     files = write_report(pd_quick, tmp_path, pdf=True)
     pages = []

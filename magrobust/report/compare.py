@@ -164,8 +164,11 @@ def published_rows(summaries: Sequence, paper: str) -> tuple[ComparisonRow, ...]
             ComparisonRow(
                 design="Chen, Jing & Li (2009), Table I",
                 method=method,
-                gamma=not_available("not printed"),
-                mu_peak=not_available("not printed"),
+                gamma=not_applicable(method)
+                if method != "musyn"
+                else not_available("the unscaled norm is not printed"),
+                # the paper's γ = 0.99863 is dksyn's, the D-scaled norm: a μ bound
+                mu_peak=not_applicable(method) if method != "musyn" else "0.9986 (printed γ)",
                 controller=method,
                 scenario="magnetic storm",
                 recovery_time_s=fmt(recovery, 4),

@@ -110,7 +110,7 @@ def _weights(recipe, weights_used: bool) -> list[TakenDefault]:
     ]
 
 
-def taken_defaults(recipe, *, weights_used: bool) -> tuple[TakenDefault, ...]:
+def taken_defaults(recipe, *, weights_used: bool, quick: bool = False) -> tuple[TakenDefault, ...]:
     """Every value of the recipe's design sections that the recipe did not set.
 
     Parameters
@@ -119,6 +119,8 @@ def taken_defaults(recipe, *, weights_used: bool) -> tuple[TakenDefault, ...]:
     weights_used : bool
         True when the design built a generalized plant (its unset weights then took the
         paper's values); a PD or PID design uses no weights, so none is listed.
+    quick : bool
+        The run is a quick one: the ``quick`` section's defaults were used too.
     """
     out: list[TakenDefault] = _weights(recipe, weights_used)
     if recipe.synthesis.method in ("hinf", "musyn") and "interconnection" not in (
@@ -126,7 +128,7 @@ def taken_defaults(recipe, *, weights_used: bool) -> tuple[TakenDefault, ...]:
     ):
         if recipe.plant.kind != "skogestad_distillation":
             out.append(TakenDefault("interconnection", "chen2009_fig1", _source("interconnection")))
-    for section in _SECTIONS:
+    for section in (*_SECTIONS, "quick") if quick else _SECTIONS:
         value = getattr(recipe, section)
         if value is None:
             continue

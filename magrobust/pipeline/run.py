@@ -158,7 +158,9 @@ def run_design(
         recipe_path=loaded.path,
         quick=quick,
         assumptions=_assumptions(recipe),
-        defaults=taken_defaults(recipe, weights_used=problem.augmented_plant is not None),
+        defaults=taken_defaults(
+            recipe, weights_used=problem.augmented_plant is not None, quick=quick
+        ),
         plant_G=problem.plant_G,
         weights=problem.weights,
         augmented_plant=problem.augmented_plant,

@@ -164,9 +164,10 @@ def _criterion_words(spec, simulation: dict) -> str:
         rec = simulation.get("recovery_criterion") or {}
         if rec:
             parts.append(
-                f"recovered (pitch axis within {fmt(rec['pitch_axis_tolerance_deg'])}° of the "
-                f"orbit normal and |ω_BO| below {fmt(rec['rate_tolerance_deg_s'])}°/s, held "
-                f"to the end for at least {fmt(rec['min_dwell_s'])} s)"
+                f"recovered (pitch axis y_B within {fmt(rec['pitch_axis_tolerance_deg'])}° of "
+                f"y_O, the negative orbit normal, and |ω_BO| below "
+                f"{fmt(rec['rate_tolerance_deg_s'])}°/s, held to the end for at least "
+                f"{fmt(rec['min_dwell_s'])} s)"
             )
         else:
             parts.append("recovered (the scenario's recovery criterion, held to the end)")

@@ -74,6 +74,17 @@ def test_report_does_not_say_pass_when_a_simulation_failed_although_the_summary_
     assert "Summary: gate FAILED" in html
 
 
+def test_check_of_a_report_folder_does_not_believe_a_pass_beside_a_failed_run(
+    pd_quick, tmp_path, capsys
+):
+    from magrobust.pipeline.summary import summary_json
+
+    lying = dict(pd_quick.summary, gate={"passed": True, "reasons": []})
+    (tmp_path / "summary.json").write_text(summary_json(lying))
+    assert main(["check", str(tmp_path)]) == 1
+    assert capsys.readouterr().err.startswith("FAIL chen2009_classical_pd")
+
+
 def test_cli_summary_starts_with_the_verdict(pd_quick):
     rows = _summary_rows(pd_quick.summary, pd_quick.timings_s)
     assert rows[0][0] == "simulation storm, seed 2009"

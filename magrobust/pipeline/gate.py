@@ -221,16 +221,16 @@ def _one_simulation(spec, simulation: dict) -> list[GateCheck]:
     checks = []
     recovery = simulation.get("recovery_time_s")
     if spec.require_recovery:
+        # recovered means: before the end of the run (and held to it)
+        end_s = simulation.get("duration_s")
+        end_s = math.inf if end_s is None else float(end_s)
+        metric = f"{label}.recovery_time_s"
         if recovery is None:
             message = f"{label}: the attitude did not recover"
-            checks.append(
-                GateCheck(f"{label}.recovery_time_s", None, math.inf, "<", False, message)
-            )
+            checks.append(GateCheck(metric, None, end_s, "<", False, message))
         else:
             message = f"{label}: recovered at {fmt(recovery)} s"
-            checks.append(
-                GateCheck(f"{label}.recovery_time_s", recovery, math.inf, "<", True, message)
-            )
+            checks.append(GateCheck(metric, recovery, end_s, "<", True, message))
     if spec.recovery_time_s_max is not None:
         checks.append(_check(f"{label}.recovery_time_s", recovery, spec.recovery_time_s_max, "<="))
     if spec.energy_max is not None:

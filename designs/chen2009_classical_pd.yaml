@@ -128,8 +128,17 @@ gate:
   gamma_max: null
   mu_peak_max: null
 
+# --quick (the test suite): the acquisition controller alone, from where the recovery sequence
+# hands over (wheel spun up to its bias, rates far below the 0.5 °/s detumbling threshold),
+# with the pitch axis 35° off; 6000 s covers that acquisition (recovered at 3.2e3-4.6e3 s
+# by the three Chen designs), so every quick run flies the designed controller.
 quick:
-  duration_s: 600.0
+  duration_s: 6000.0
+  start: acquisition
+  initial:
+    euler_BO_deg: [20.0, -15.0, 25.0]
+    omega_BO_B_deg_s: [0.02, 0.02, -0.02]
+    h_wheel_N_m_s: -0.4                     # validation.spacecraft.wheel_nominal_momentum_N_m_s
 
 report:
   title: classical PD attitude recovery (Chen, Jing & Li 2009)

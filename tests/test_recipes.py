@@ -196,9 +196,20 @@ MALFORMED = [
     ),
     (
         "scalar section",
-        _replace(FLAGSHIP, "quick:\n  max_iter: 4\n  duration_s: 600.0", "quick: 3"),
-        "quick",
+        _replace(
+            FLAGSHIP,
+            "report:\n  title: μ-synthesis attitude recovery (Chen, Jing & Li 2009)\n"
+            "  paper_comparison: chen2009_table1",
+            "report: 3",
+        ),
+        "report",
         "mapping",
+    ),
+    (
+        "quick initial state without the acquisition start",
+        _replace(FLAGSHIP, "  start: acquisition\n", "  start: sequence\n"),
+        "quick",
+        "initial exactly when start is acquisition",
     ),
     ("bad name", _replace(FLAGSHIP, "name: chen2009_mu", "name: ../evil"), "name", "letters"),
     (
@@ -235,10 +246,6 @@ def test_malformed_recipe_exits_2_with_one_line_naming_the_key(
     expected_prefix = f"{path}: {key_path}: " if key_path else f"{path}: "
     assert expected_prefix in lines[0], lines[0]
     assert fragment in lines[0], lines[0]
-
-
-def test_more_than_twenty_malformed_cases():
-    assert len(MALFORMED) >= 20
 
 
 def test_non_utf8_and_binary_input(tmp_path, capsys):

@@ -1,7 +1,9 @@
 """Stage 4, validation: the design's flight controller in the nonlinear truth model.
 
 Each scenario of the recipe runs once per seed (quick mode: the first ``quick.seeds`` seeds,
-the duration cut to ``quick.duration_s``).  The flight controller follows the method:
+the duration cut to ``quick.duration_s``; with ``quick.start: acquisition`` the acquisition
+controller alone, without the recovery sequence, from ``quick.initial``).  The flight
+controller follows the method:
 
 * ``hinf`` / ``musyn``: :class:`~magrobust.sim.fsw.lti_controller.MuController` flying K(z)
   behind the transform (31) with the recipe's a0, a1, b0;
@@ -181,14 +183,18 @@ def run_validation(recipe: Recipe, K, K_discrete, *, quick: bool, progress: bool
     from magrobust.sim import simulate
 
     spacecraft = build_spacecraft(recipe)
+    # quick.start = acquisition: the acquisition controller alone from quick.initial.
+    from_acquisition = quick and recipe.quick.start == "acquisition"
     results = []
     for spec in recipe.validation.scenarios:
         seeds = spec.seeds[: recipe.quick.seeds] if quick else spec.seeds
         duration = min(spec.duration_s, recipe.quick.duration_s) if quick else spec.duration_s
+        if from_acquisition:
+            spec = spec.model_copy(update={"initial": recipe.quick.initial})
         for seed in seeds:
             scenario = build_scenario(spec, seed=seed, duration_s=duration)
-            controller = _with_sequence(
-                recipe, build_controller(recipe, K, K_discrete, spacecraft), spacecraft
-            )
+            controller = build_controller(recipe, K, K_discrete, spacecraft)
+            if not from_acquisition:
+                controller = _with_sequence(recipe, controller, spacecraft)
             results.append(simulate(scenario, controller, spacecraft, progress=progress))
     return tuple(results)

@@ -655,11 +655,28 @@ class Gate(_Model):
 
 
 class Quick(_Model):
-    """What ``--quick`` shortens (the test suite runs every shipped design this way)."""
+    """What ``--quick`` shortens (the test suite runs every shipped design this way).
+
+    ``start: acquisition`` skips the recovery sequence's spin-up and detumbling: each scenario
+    starts from ``initial`` (the state the sequence hands over: wheel at its bias momentum,
+    rates small) with the design's acquisition controller alone, so that a short run still
+    flies the designed controller.  ``start: sequence`` (the default) runs the scenario as
+    written, cut to ``duration_s``.
+    """
 
     max_iter: Iterations = 4
     duration_s: Annotated[float, Field(gt=0, le=1e7)] = 600.0
     seeds: Annotated[int, Field(ge=1, le=100)] = 1
+    start: Literal["sequence", "acquisition"] = "sequence"
+    initial: InitialStateSpec | None = Field(
+        default=None, description="the initial state of every scenario with start: acquisition"
+    )
+
+    @model_validator(mode="after")
+    def _initial_with_acquisition(self):
+        if (self.start == "acquisition") != (self.initial is not None):
+            raise ValueError("give initial exactly when start is acquisition")
+        return self
 
 
 class Report(_Model):

@@ -365,8 +365,12 @@ def test_static_gain_controller(tmp_path):
     static = control.ss([], [], [], [[2.0, -0.5]], 0.1)
     code = generate_c99(static, "gain_only", saturation=[(-1.0, 1.0)])
     u = np.random.default_rng(5).standard_normal((50, 2))
-    expected = np.clip(u @ np.array([[2.0], [-0.5]]), -1.0, 1.0)
-    np.testing.assert_allclose(run_c(code, u, tmp_path), expected, rtol=1e-15, atol=0)
+    gain = np.array([[2.0], [-0.5]])
+    expected = np.clip(u @ gain, -1.0, 1.0)
+    # a fused multiply-add (gcc contracts by default on some targets) changes the last bit:
+    # a few ulps of the summed magnitudes
+    ulps = 4 * np.finfo(float).eps * (np.abs(u) @ np.abs(gain))
+    np.testing.assert_array_less(np.abs(run_c(code, u, tmp_path) - expected), ulps + 1e-300)
 
 
 def pi_controller():

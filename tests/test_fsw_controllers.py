@@ -272,6 +272,15 @@ def _drive(controller, y_sequence, rng):
     return np.array(mus), np.array(vs), np.array(ydots)
 
 
+def _seeded_drss(order, *, seed):
+    """A random stable SISO K(z) (Ts = 0.1 s) like control.drss, drawn from a seeded generator."""
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(order, order))
+    A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))  # spectral radius 0.9: stable
+    B, C, D = rng.normal(size=(order, 1)), rng.normal(size=(1, order)), rng.normal(size=(1, 1))
+    return control.ss(A, B, C, D, 0.1)
+
+
 @pytest.mark.parametrize(
     "K",
     [
@@ -280,7 +289,7 @@ def _drive(controller, y_sequence, rng):
         pytest.param(
             control.c2d(control.tf([1.0, 0.5], [1.0, 0.3, 0.02]), 0.1, "zoh"), id="c2d'd tf"
         ),
-        pytest.param(control.drss(4, 1, 1, dt=0.1), id="random drss(4)"),
+        pytest.param(_seeded_drss(4, seed=283), id="random drss(4)"),
     ],
 )
 def test_discrete_filter_equals_forced_response(K):
@@ -330,7 +339,7 @@ def test_lti_controller_rejects_bad_systems():
     with pytest.raises(InvalidInputError, match="sample time"):
         MuController(control.tf([1.0], [1.0, -0.5], dt=0.2))
     with pytest.raises(InvalidInputError, match="SISO"):
-        MuController(control.drss(2, 2, 1, dt=0.1))
+        MuController(control.ss(np.diag([0.5, 0.2]), np.ones((2, 1)), np.eye(2), 0.0, 0.1))
     with pytest.raises(InvalidInputError, match="StateSpace"):
         MuController("K")
     controller = MuController()

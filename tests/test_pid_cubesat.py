@@ -15,20 +15,32 @@ def cubesat():
     return analyse_loop(madhana_mohan2023_plant(), pid_isa(**MADHANA_MOHAN2023_PID))
 
 
-# Madhana Mohan et al. (2023), Table 4, printed to 17 digits by python-control's step_info;
-# python-control 0.10.2 here reproduces them to ~1e-13 (the ODE time grid differs in the
-# last digits between versions), so 1e-9 relative is the tolerance.
-@pytest.mark.parametrize(
-    "key, printed",
-    [
-        ("RiseTime", 0.37129612220586333),
-        ("SettlingTime", 1.0844204204107755),
-        ("Overshoot", 1.715231581888288),
-        ("PeakTime", 3.0410920485432618),
-    ],
-)
-def test_table_4_time_domain_specifications(cubesat, key, printed):
-    assert cubesat.step_info[key] == pytest.approx(printed, rel=1e-9)
+# Madhana Mohan et al. (2023), Table 4, printed to 17 digits by python-control's step_info.
+# step_info reads times off the step response's time grid (no interpolation): its digits
+# beyond the grid step are the grid's, so the times hold to one grid step on any machine or
+# python-control version that picks another grid; the overshoot is the peak sample, which a
+# grid shift of one step moves by less than 1e-4 relative (the peak is flat, y'' dt² ≈ 1e-6).
+TABLE_4 = {
+    "RiseTime": 0.37129612220586333,
+    "SettlingTime": 1.0844204204107755,
+    "Overshoot": 1.715231581888288,
+    "PeakTime": 3.0410920485432618,
+}
+
+
+def table_4_tolerance(key, closed_loop):
+    """abs tolerance of a Table 4 entry: one step of the step response's time grid."""
+    if key == "Overshoot":
+        return 1e-4 * TABLE_4[key]
+    t = ct.step_response(closed_loop).time
+    return float(t[1] - t[0])
+
+
+@pytest.mark.parametrize("key", sorted(TABLE_4))
+def test_table_4_time_domain_specifications(cubesat, key):
+    tolerance = table_4_tolerance(key, cubesat.closed_loop)
+    assert tolerance < 0.02 * TABLE_4[key]  # a 2 % error would show
+    assert cubesat.step_info[key] == pytest.approx(TABLE_4[key], abs=tolerance)
 
 
 def test_table_3_margins_are_consistent(cubesat):

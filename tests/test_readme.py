@@ -10,7 +10,8 @@ import pytest
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-def test_readme_python_example_runs():
+def test_readme_python_example_runs(monkeypatch):
+    monkeypatch.chdir(README.parent)  # the example names designs/... as run from the checkout
     block = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)[0]
     namespace: dict = {}
     exec(compile(block.replace("display=True", "display=False"), "README.md", "exec"), namespace)

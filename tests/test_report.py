@@ -43,21 +43,26 @@ from magrobust.report import SECTION_IDS, render_html, save_figure_png, write_re
 from magrobust.report import figures as report_figures
 from magrobust.report.compare import render_comparison, write_comparison
 from magrobust.report.html import transfer_text
+from magrobust.report.text import fmt
 
 EVIL = '<script>alert("x")</script>'
 RECIPE = Path(__file__).resolve().parents[1] / "designs" / "chen2009_mu.yaml"
-CHROMIUM = shutil.which("chromium") or (
-    "/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None
+CHROMIUM = next(
+    filter(None, map(shutil.which, ("chromium", "chromium-browser", "google-chrome"))), None
 )
 
 
-def _bdot_simulation():
-    """A real truth-model run: 600 s of the Chen 2009 storm scenario under B-dot control."""
-    from magrobust.sim import chen2009_storm_scenario, simulate
-    from magrobust.sim.fsw import BdotController
+def _sequence_simulation(run):
+    """A real truth-model run with phases: 600 s of the recipe's storm scenario through the
+    recovery sequence (spin-up, then B-dot), the μ design waiting as the acquisition law."""
+    from magrobust.pipeline.validation import run_validation
+    from magrobust.recipes.schema import Quick
 
-    scenario = chen2009_storm_scenario(duration_s=600.0, perturbations=("J2",))
-    return simulate(scenario, BdotController(wheel_momentum_target_N_m_s=0.4))
+    recipe = run.recipe.model_copy(update={"quick": Quick(duration_s=600.0)})
+    (result,) = run_validation(
+        recipe, run.controller_continuous, run.controller_discrete, quick=True, progress=False
+    )
+    return result
 
 
 def _gate(metric, value, bound):
@@ -104,8 +109,8 @@ def mu_run(tmp_path_factory):
 
     The recipe's description and one assumption's reason carry a <script> element; the run's
     name is replaced by one too (recipe names cannot hold it, but the report must be safe
-    for any DesignRun).  Quick mode runs the recipe's storm scenario for 600 s; should the
-    recipe have no validation section, a B-dot truth-model run is added instead.
+    for any DesignRun).  Quick mode flies the μ design's acquisition in the recipe's storm
+    scenario (quick.start: acquisition).
     """
     from magrobust.pipeline.run import run_design
 
@@ -115,9 +120,8 @@ def mu_run(tmp_path_factory):
     recipe = tmp_path_factory.mktemp("recipe") / "chen2009_mu.yaml"
     recipe.write_text(yaml.safe_dump(document, allow_unicode=True), encoding="utf-8")
     run = run_design(recipe, quick=True, progress=False)
-    return replace(
-        run, name=f"chen2009 {EVIL}", simulations=run.simulations or (_bdot_simulation(),)
-    )
+    assert len(run.simulations) == 1, "the recipe's validation must run"
+    return replace(run, name=f"chen2009 {EVIL}")
 
 
 @pytest.fixture(scope="module")
@@ -225,12 +229,16 @@ def test_html_holds_every_section_and_figure(mu_run, mu_page):
     assert page.svgs == len(expected)
     for svg in re.findall(r"<svg.*?</svg>", mu_page, flags=re.S):
         ET.fromstring(svg)  # each inline figure is well-formed XML
-    simulation = mu_run.simulations[0]
-    assert simulation.events, "the recovery sequence reports its phases"
-    for _time_s, phase in simulation.events:  # phase changes are named in the time histories
-        assert f">{phase}</text>" in mu_page
     ids = re.findall(r'\bid="([^"]+)"', mu_page)
     assert len(ids) == len(set(ids)), "element ids are unique across the figures"
+
+
+def test_phase_changes_are_named_in_the_time_histories(mu_run):
+    simulation = _sequence_simulation(mu_run)
+    assert [phase for _, phase in simulation.events] == ["spin_up", "detumble"]
+    page = render_html(replace(mu_run, simulations=(simulation,)))
+    for _time_s, phase in simulation.events:
+        assert f">{phase}</text>" in page
 
 
 def test_report_echoes_results_and_recipe(mu_run, mu_page):
@@ -240,7 +248,21 @@ def test_report_echoes_results_and_recipe(mu_run, mu_page):
     for row in result.history:
         assert f"<td>{row.iteration}</td><td>{row.controller_order}</td>" in mu_page
     assert "0.99863" in mu_page and "Table I" in mu_page  # the published values
-    assert "not computed" in mu_page  # a published value we did not compute in this run
+    rows = {row.quantity: row for row in mu_run.paper_comparison}
+    recovery = rows["recovery time"]  # the quick flight recovers: our value beside Table I's
+    assert recovery.ours == mu_run.simulations[0].recovery_time_s and recovery.paper == 1.366e4
+    assert f"<td>{fmt(recovery.ours)}</td><td>{fmt(recovery.paper)}</td>" in mu_page
+    assert "not computed" not in mu_page
+
+
+def test_report_says_not_computed_for_a_published_value_the_run_lacks(mu_run):
+    from magrobust.pipeline.paper import paper_comparison
+
+    unsimulated = replace(mu_run, simulations=())
+    rows = paper_comparison(unsimulated)
+    assert {row.quantity: row.ours for row in rows}["recovery time"] is None
+    page = render_html(replace(unsimulated, paper_comparison=rows))
+    assert f"<td>not computed</td><td>{fmt(1.366e4)}</td>" in page
 
 
 def test_recipe_text_is_autoescaped(mu_page):

@@ -83,7 +83,9 @@ def test_kernel_tick_equals_the_numpy_rk4_reference_with_a_held_torque():
     status = K.tick(work, 1, 0.0, 0.0, 0.0, 0.004, env.table, draws, p, rows, 0, applied)
     assert status == K.OK
     reference = rk4_step(x0, 0.1, (0.0, 0.0, 0.0), 0.004, CHEN2009_SPACECRAFT.inertia)
-    np.testing.assert_allclose(work[:8], reference, rtol=0, atol=1e-15)
+    # numba (LLVM) and NumPy may order the RK4 sums differently: a few ulps of the state.
+    ulps = 8 * np.finfo(float).eps * np.abs(reference).max()
+    np.testing.assert_allclose(work[:8], reference, rtol=0, atol=ulps)
 
 
 def test_kernel_dcm_and_quaternion_conversions_match_the_convention_module():
@@ -94,7 +96,8 @@ def test_kernel_dcm_and_quaternion_conversions_match_the_convention_module():
         q *= np.sign(q[0])
         C = np.empty((3, 3))
         K.dcm_BN(q, C)
-        np.testing.assert_allclose(C, dcm_from_quaternion(q), rtol=0, atol=1e-15)
+        # entries of |C| ≤ 1, sums of three products: a few ulps of 1, on any compiler
+        np.testing.assert_allclose(C, dcm_from_quaternion(q), rtol=0, atol=8 * np.finfo(float).eps)
         back = np.empty(4)
         K.quaternion_from_dcm(C, back)
         np.testing.assert_allclose(back, q, rtol=0, atol=1e-14)

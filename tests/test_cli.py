@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
 
 from magrobust.cli import main
+from magrobust.errors import InvalidInputError
 from magrobust.pipeline.summary import TIMING_KEYS
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
@@ -72,9 +74,9 @@ def test_check_fails_when_w2_is_100_times_larger(tmp_path, capsys):
     root = ET.parse(junit).getroot()
     failures = root.findall(".//testcase/failure")
     assert len(root.findall(".//testcase")) == 2 and len(failures) == 1
-    assert "synthesis.mu_peak" in failures[0].get("message") or "gamma" in failures[0].get(
-        "message"
-    )
+    # the first failed check is γ or μ (100·W2 raises both above 1); μ must be among them
+    assert failures[0].get("message").startswith(("synthesis.gamma", "synthesis.mu_peak"))
+    assert "synthesis.mu_peak = " in failures[0].text and "above the bound 1" in failures[0].text
 
 
 def test_check_on_a_report_folder_reads_summary(tmp_path, capsys):
@@ -176,7 +178,6 @@ def test_design_folder_contents(flagship_reports):
 
 
 def test_report_and_compare_commands(flagship_reports, tmp_path, capsys):
-    pytest.importorskip("magrobust.report")
     folder = flagship_reports[0]
     assert (
         main(["compare", str(folder), str(flagship_reports[1]), "--out", str(tmp_path), "--no-pdf"])
@@ -185,3 +186,127 @@ def test_report_and_compare_commands(flagship_reports, tmp_path, capsys):
     assert (tmp_path / "compare.html").exists()
     assert main(["report", str(tmp_path / "missing")]) == 2
     assert "design_run.pkl" in capsys.readouterr().err
+
+
+# -- simulate, report, design's exit code, error paths ------------------------------------
+
+
+def _quasi_pd_copy(tmp_path: Path, *, gate: str = "", formats: str = "[html]") -> Path:
+    """designs/chen2009_quasi_pd.yaml (no synthesis: seconds in quick mode), HTML only."""
+    text = (DESIGNS / "chen2009_quasi_pd.yaml").read_text()
+    old_gate = "gate:\n  gamma_max: null\n  mu_peak_max: null\n"
+    assert old_gate in text and "report:\n  title:" in text
+    text = text.replace(old_gate, old_gate + gate)
+    text = text.replace("report:\n  title:", f"report:\n  formats: {formats}\n  title:")
+    path = tmp_path / "chen2009_quasi_pd.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def quasi_pd_folder(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("quasi_pd")
+    out = tmp / "report"
+    assert (
+        main(["design", str(_quasi_pd_copy(tmp)), "--quick", "--out", str(out), "--no-progress"])
+        == 0
+    )
+    return out
+
+
+def test_simulate_runs_the_validation_and_writes_the_folder(tmp_path, capsys):
+    out = tmp_path / "sim"
+    recipe = _quasi_pd_copy(tmp_path, formats="[]")
+    assert main(["simulate", str(recipe), "--quick", "--out", str(out), "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    (simulation,) = summary["simulations"]
+    # the quick acquisition recovers (tests/test_designs.py); the terminal table shows it
+    assert simulation["scenario"] == "storm" and simulation["recovery_time_s"] is not None
+    assert summary["name"] in capsys.readouterr().out
+    assert main(["simulate", str(DESIGNS / "cubesat_pid.yaml"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "validation: the recipe has no scenarios" in err
+
+
+def test_report_rerenders_the_folder_with_the_gate_verdict(quasi_pd_folder, capsys):
+    html = quasi_pd_folder / "report.html"
+    summary = json.loads((quasi_pd_folder / "summary.json").read_text())
+    html.unlink()
+    assert main(["report", str(quasi_pd_folder)]) == 0
+    assert f"report written to {quasi_pd_folder}" in capsys.readouterr().out
+    page = html.read_text(encoding="utf-8")
+    verdict = "PASSED" if summary["gate"]["passed"] else "FAILED"
+    assert f">{verdict}</span>" in page
+    assert summary["recipe_sha256"] in page
+
+
+def test_design_exits_1_when_the_gate_fails(tmp_path, capsys):
+    # The quick acquisition recovers after about an hour (tests/test_designs.py), so a 100 s
+    # bound on the recovery time fails; the report folder is still written.
+    gate = "  simulations: {recovery_time_s_max: 100.0}\n"
+    out = tmp_path / "failed"
+    recipe = _quasi_pd_copy(tmp_path, gate=gate, formats="[]")
+    assert main(["design", str(recipe), "--quick", "--out", str(out), "--no-progress"]) == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["gate"]["passed"] is False
+    (reason,) = summary["gate"]["reasons"]
+    match = re.fullmatch(
+        r"simulations\.storm\S*\.recovery_time_s = (\S+) is .* above the bound 100", reason
+    )
+    assert match, reason
+    recovery = summary["simulations"][0]["recovery_time_s"]
+    assert float(match.group(1)) == pytest.approx(recovery, rel=1e-5)  # printed to 6 digits
+    assert recovery > 100
+
+
+def _raise(error):
+    def run_design(*args, **kwargs):
+        raise error
+
+    return run_design
+
+
+def test_check_reports_a_recipe_whose_run_raises(tmp_path, capsys, monkeypatch):
+    from magrobust.errors import SolverError
+
+    junit = tmp_path / "gate.xml"
+    monkeypatch.setattr(
+        "magrobust.pipeline.run.run_design", _raise(SolverError("Clarabel: max iterations"))
+    )
+    recipe = str(DESIGNS / "chen2009_quasi_pd.yaml")
+    assert main(["check", recipe, "--junit", str(junit)]) == 1
+    err = capsys.readouterr().err
+    assert err == f"FAIL chen2009_quasi_pd ({recipe}): SolverError: Clarabel: max iterations\n"
+    (failure,) = ET.parse(junit).getroot().findall(".//testcase/failure")
+    assert failure.get("message") == "SolverError: Clarabel: max iterations"
+
+
+def test_internal_error_is_one_line_and_traceback_on_request(capsys, monkeypatch):
+    monkeypatch.setattr("magrobust.pipeline.run.run_design", _raise(ZeroDivisionError("boom")))
+    recipe = str(DESIGNS / "chen2009_quasi_pd.yaml")
+    assert main(["design", recipe, "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert err == (
+        "magrobust: error: internal error ZeroDivisionError: boom (rerun with --traceback)\n"
+    )
+    with pytest.raises(ZeroDivisionError, match="boom"):
+        main(["--traceback", "design", recipe, "--no-progress"])
+
+
+def test_numerical_failure_exits_1_and_bad_input_2_with_traceback_on_request(capsys, monkeypatch):
+    from magrobust.errors import InfeasibleError
+
+    recipe = str(DESIGNS / "chen2009_quasi_pd.yaml")
+    monkeypatch.setattr("magrobust.pipeline.run.run_design", _raise(InfeasibleError("no γ")))
+    assert main(["design", recipe, "--no-progress"]) == 1
+    assert capsys.readouterr().err == "magrobust: error: InfeasibleError: no γ\n"
+    with pytest.raises(InfeasibleError):
+        main(["--traceback", "design", recipe])
+    with pytest.raises(InvalidInputError):
+        main(["--traceback", "design", "no/such/recipe.yaml"])
+
+
+def test_interrupt_exits_130(capsys, monkeypatch):
+    monkeypatch.setattr("magrobust.pipeline.run.run_design", _raise(KeyboardInterrupt()))
+    assert main(["design", str(DESIGNS / "chen2009_quasi_pd.yaml"), "--no-progress"]) == 130
+    assert capsys.readouterr().err == "magrobust: error: interrupted\n"

@@ -1,0 +1,182 @@
+"""Mutation testing of magrobust's core with mutmut 3: killed and surviving mutants per module.
+
+Each target (a module or a package folder) runs in its own scratch copy of the checkout (in
+the system's temporary directory, so nothing is written into the checkout), with mutmut
+configured to mutate only that target and to run only the fast tests that cover it.
+mutmut then runs, for each mutant, only the tests that reached the mutated function.
+
+    nice python benchmarks/mutation.py                      # every target (hours on 2 cores)
+    nice python benchmarks/mutation.py lti/discretize.py    # one target
+    python benchmarks/mutation.py --list                    # the targets and their tests
+
+Limits stated in benchmarks/README.md: mutmut does not mutate decorated functions, so the
+numba-compiled kernels (``@njit``) are not mutated; their Python callers are.  Equivalent
+mutants (no test can tell them from the original) are listed in :data:`EQUIVALENT` with the
+reason, and left out of the percentage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: target (relative to magrobust/) → the fast tests that cover it.
+TARGETS = {
+    "lti/discretize.py": ["tests/test_discretize.py", "tests/test_discretization_report.py"],
+    "sim/fsw/": [
+        "tests/test_fsw_controllers.py",
+        "tests/test_feedback_linearization.py",
+        "tests/test_truth_model.py",
+    ],
+    "pipeline/gate.py": ["tests/test_gate.py", "tests/test_pipeline.py::test_gate"],
+    "pipeline/validation.py": ["tests/test_designs.py", "tests/test_validation_stage.py"],
+    "synthesis/hinf.py": ["tests/test_hinf.py", "tests/test_hinfnorm.py"],
+    "synthesis/mu*.py": ["tests/test_mussv.py", "tests/test_musyn.py"],
+    "report/sections.py": ["tests/test_report.py", "tests/test_report_verdict.py"],
+}
+
+#: mutant name → why no test can kill it (excluded from the percentage).
+EQUIVALENT: dict[str, str] = {}
+
+_STATUS = re.compile(r"^\s*(magrobust\.\S+): (.+)$")
+
+
+def _copy_checkout(destination: Path) -> None:
+    """The tracked and new (not ignored) files of the working tree, as they are now."""
+    listed = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+    ).stdout.split(b"\0")
+    for name in filter(None, listed):
+        source = ROOT / os.fsdecode(name)
+        if source.is_file():
+            target = destination / os.fsdecode(name)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, target)
+
+
+def _existing_tests(tests: list[str], root: Path) -> list[str]:
+    return [t for t in tests if (root / t.split("::")[0]).exists()]
+
+
+def _configure(scratch: Path, target: str, tests: list[str]) -> None:
+    """Append a [tool.mutmut] section for this target to the scratch copy's pyproject.toml."""
+    pattern = f"magrobust/{target}" + ("*" if target.endswith("/") else "")
+    also_copy = [p for p in ("designs", "examples", "README.md", "benchmarks") if (scratch / p).exists()]
+    section = (
+        "\n[tool.mutmut]\n"
+        f"source_paths = {json.dumps(['magrobust'])}\n"
+        f"only_mutate = {json.dumps([pattern])}\n"
+        f"also_copy = {json.dumps(also_copy)}\n"
+        f"pytest_add_cli_args_test_selection = {json.dumps(tests)}\n"
+        'pytest_add_cli_args = ["-q", "-x", "-p", "no:cacheprovider", "-W", "ignore"]\n'
+        "use_git_change_detection = false\n"
+    )
+    with open(scratch / "pyproject.toml", "a", encoding="utf-8") as handle:
+        handle.write(section)
+
+
+def run_target(target: str, *, max_children: int, keep: bool) -> dict:
+    """mutmut on one target in a scratch copy; the count of each mutant status."""
+    scratch = Path(tempfile.mkdtemp(prefix="magrobust-mutation-"))
+    try:
+        _copy_checkout(scratch)
+        tests = _existing_tests(TARGETS[target], scratch)
+        if not tests:
+            raise SystemExit(f"{target}: none of its tests exist ({TARGETS[target]})")
+        _configure(scratch, target, tests)
+        env = dict(os.environ)
+        env.pop("PYTHONPATH", None)  # mutmut puts its mutants/ folder first itself
+        env.setdefault("NUMBA_CACHE_DIR", str(scratch / "numba-cache"))
+        subprocess.run(
+            ["mutmut", "run", "--max-children", str(max_children)],
+            cwd=scratch,
+            env=env,
+            check=False,
+            stdout=subprocess.DEVNULL,
+        )
+        listing = subprocess.run(
+            ["mutmut", "results", "--all", "true"],
+            cwd=scratch,
+            env=env,
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
+    finally:
+        if not keep:
+            shutil.rmtree(scratch, ignore_errors=True)
+        else:
+            print(f"{target}: scratch copy kept in {scratch}", file=sys.stderr)
+    statuses: dict[str, str] = {}
+    for line in listing.splitlines():
+        match = _STATUS.match(line)
+        if match:
+            statuses[match.group(1)] = match.group(2).strip()
+    return statuses
+
+
+def tabulate(results: dict[str, dict[str, str]]) -> str:
+    """Markdown table: killed / surviving / other per target, equivalents left out."""
+    lines = [
+        "| module | mutants | equivalent | killed | survived | other | killed % |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for target, statuses in results.items():
+        equivalent = sum(name in EQUIVALENT for name in statuses)
+        counted = {n: s for n, s in statuses.items() if n not in EQUIVALENT}
+        killed = sum(s == "killed" for s in counted.values())
+        survived = sum(s == "survived" for s in counted.values())
+        other = len(counted) - killed - survived
+        share = f"{100 * killed / len(counted):.1f}" if counted else "–"
+        lines.append(
+            f"| magrobust/{target} | {len(statuses)} | {equivalent} | {killed} | {survived} "
+            f"| {other} | {share} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("targets", nargs="*", help=f"default: all of {list(TARGETS)}")
+    parser.add_argument("--list", action="store_true", help="print the targets and their tests")
+    parser.add_argument("--max-children", type=int, default=1, help="parallel mutants (1)")
+    parser.add_argument("--keep", action="store_true", help="keep the scratch copies")
+    parser.add_argument("--survivors", action="store_true", help="print surviving mutants")
+    parser.add_argument("--json", type=Path, help="also write the statuses to this file")
+    args = parser.parse_args(argv)
+    if args.list:
+        for target, tests in TARGETS.items():
+            print(f"magrobust/{target}: {' '.join(tests)}")
+        return 0
+    unknown = [t for t in args.targets if t not in TARGETS]
+    if unknown:
+        parser.error(f"unknown targets {unknown}; choose from {list(TARGETS)}")
+    results = {}
+    for target in args.targets or list(TARGETS):
+        results[target] = run_target(target, max_children=args.max_children, keep=args.keep)
+        print(tabulate({target: results[target]}).splitlines()[-1], file=sys.stderr, flush=True)
+    print(tabulate(results))
+    if args.survivors:
+        for target, statuses in results.items():
+            for name, status in sorted(statuses.items()):
+                if status != "killed" and name not in EQUIVALENT:
+                    print(f"{status}: {name}")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1, sort_keys=True))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

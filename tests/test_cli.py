@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from magrobust.cli import main
@@ -38,7 +40,22 @@ def test_check_passes_on_the_shipped_designs_with_junit(tmp_path, capsys):
     junit = tmp_path / "gate.xml"
     assert main(["check", str(DESIGNS), "--quick", "--junit", str(junit)]) == 0
     out = capsys.readouterr().out
-    assert out.count("PASS") == 5
+    lines = {line.split()[1]: line for line in out.splitlines() if line.startswith("PASS ")}
+    assert sorted(lines) == sorted(p.stem for p in DESIGNS.glob("*.yaml"))
+    # each PASS line lists the checks it passed: γ and μ below 1 for the flagship, below 1.1
+    # for the distillation benchmark, Table 4's overshoot 1.715 % and settling time 1.084 s
+    # (Madhana Mohan et al. 2023) under the CubeSat PID's bounds; the Chen baselines gate
+    # nothing (γ, μ null), so their line lists no check.
+    mu = lines["chen2009_mu"]
+    assert re.search(r"synthesis\.gamma = 0\.\d+ < 1\b", mu), mu
+    assert re.search(r"synthesis\.mu_peak = 0\.\d+ < 1\b", mu), mu
+    assert re.search(r"synthesis\.mu_peak = [01]\.\d+ < 1\.1\b", lines["sp_distillation_musyn"])
+    pid = lines["cubesat_pid"]
+    assert "step_info.Overshoot = 1.71523 <= 5" in pid, pid
+    assert "step_info.SettlingTime = 1.08442 <= 2" in pid, pid
+    assert re.search(r"margins\.disk_margin = \S+ >= 0\.1\b", pid), pid
+    for baseline in ("chen2009_quasi_pd", "chen2009_classical_pd"):
+        assert lines[baseline].endswith(f"({DESIGNS / baseline}.yaml)"), lines[baseline]
     root = ET.parse(junit).getroot()
     cases = root.findall("./testsuite/testcase")
     assert sorted(case.get("name") for case in cases) == sorted(
@@ -310,3 +327,42 @@ def test_interrupt_exits_130(capsys, monkeypatch):
     monkeypatch.setattr("magrobust.pipeline.run.run_design", _raise(KeyboardInterrupt()))
     assert main(["design", str(DESIGNS / "chen2009_quasi_pd.yaml"), "--no-progress"]) == 130
     assert capsys.readouterr().err == "magrobust: error: interrupted\n"
+
+
+def test_pipeline_flight_code_compiles_and_flies_k_of_z(flagship_reports, tmp_path):
+    # The report folder's flight_code/ (not generate_c99 called directly) compiled with the
+    # export tests' strict flags, driven by a unit step, against python-control's step
+    # response of the run's K(z).
+    from test_export_c99 import CFLAGS, COMPILER, DRIVER
+
+    if COMPILER is None:
+        pytest.skip("no C compiler (gcc or cc) on PATH: the flight code cannot be compiled")
+    import control
+
+    from magrobust.pipeline.output import load_design_run
+
+    folder = flagship_reports[0]
+    K = load_design_run(folder).controller_discrete
+    sources = sorted((folder / "flight_code").glob("*.c"))
+    assert [p.name for p in sources] == ["chen2009_mu.c"]
+    name = sources[0].stem
+    driver = tmp_path / "driver.c"
+    driver.write_text(DRIVER.format(name=name, nx=K.nstates, nu=1, ny=1))
+    executable = tmp_path / "driver"
+    build = subprocess.run(
+        [COMPILER, *CFLAGS, f"-I{folder / 'flight_code'}", "-o", str(executable),
+         str(sources[0]), str(driver)],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert build.returncode == 0, build.stderr
+    steps = 3000  # 300 s at Ts = 0.1 s: past the slowest pole's settling (z = 0.998, 50 s)
+    run = subprocess.run(
+        [str(executable)], input=f"{steps} 0\n" + "1.0\n" * steps, capture_output=True, text=True
+    )
+    assert run.returncode == 0, run.stderr
+    flown = np.array([float(line) for line in run.stdout.splitlines()])
+    expected = control.forced_response(K, T=np.arange(steps) * K.dt, U=np.ones(steps)).outputs
+    # another realization of the same K(z) (modal vs python-control's): rounding differs by
+    # the condition of the change of coordinates, far below 1e-9 of the response's scale
+    scale = np.max(np.abs(expected))
+    np.testing.assert_allclose(flown, expected, rtol=0, atol=1e-9 * scale)

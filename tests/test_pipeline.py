@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from pathlib import Path
@@ -34,7 +35,9 @@ def test_flagship_synthesis(flagship):
     # 5th-order controller, below the paper's γ = 0.9986310 (Chen et al. 2009, §V.A).
     s = flagship.synthesis
     assert s.method == "musyn"
-    assert s.mu_lower_peak <= s.mu_peak < 1.0
+    # D-K is an iterative path: its number is checked through its certificate, not a value.
+    _assert_mu_certificate(flagship)
+    assert s.mu_peak < 1.0  # the recipe's gate (robust performance), certified
     assert flagship.controller_continuous.nstates == 5
     assert flagship.controller_discrete.dt == 0.1
     assert flagship.gate.passed
@@ -44,6 +47,26 @@ def test_flagship_synthesis(flagship):
     # Table I's recovery time again, beside the ±20° box entry its terminal errors imply.
     at_box = paper["recovery time at the ±20° entry Table I implies"]
     assert (at_box.ours, at_box.paper) == (None, 1.366e4)
+
+
+def _assert_mu_certificate(run):
+    """The certified μ bounds every μ upper bound recomputed on a fresh grid, and exceeds
+    the lower bound; the summary's γ and μ are the result's."""
+    from magrobust import mussv
+
+    result = run.synthesis.result
+    closed_loop = result.closed_loop
+    omega = np.logspace(-4, 3, 61)  # not the synthesis grid
+    M = np.moveaxis(closed_loop.frequency_response(omega).complex, -1, 0)
+    bounds = mussv(M, run.augmented_plant.blocks)
+    assert run.synthesis.mu_lower_peak <= run.synthesis.mu_peak
+    # mussv's refinement gap is 1e-4 (its tol): a grid bound above the certificate by more
+    # would contradict the certificate
+    assert np.max(bounds.upper) <= run.synthesis.mu_peak * (1 + 1e-4)
+    assert np.max(bounds.lower) <= run.synthesis.mu_peak * (1 + 1e-4)
+    assert run.synthesis.mu_peak == result.mu_peak
+    # summary.json prints 12 significant digits
+    assert run.summary["synthesis"]["mu_peak"] == pytest.approx(result.mu_peak, rel=1e-11)
 
 
 def test_table_i_comparison_at_the_box_entry_says_when_the_box_is_never_entered():
@@ -73,7 +96,11 @@ def test_table_i_comparison_at_the_box_entry_says_when_the_box_is_never_entered(
 def test_flagship_summary_contract(flagship):
     summary = json.loads(summary_json(flagship.summary))
     assert summary["name"] == "chen2009_mu"
-    assert summary["recipe_sha256"] == flagship.recipe_sha256
+    # the SHA-256 of the recipe file's bytes (hashlib, independent of the loader)
+    assert (
+        summary["recipe_sha256"]
+        == hashlib.sha256((DESIGNS / "chen2009_mu.yaml").read_bytes()).hexdigest()
+    )
     assert summary["synthesis"]["mu_peak"] == pytest.approx(flagship.synthesis.mu_peak, rel=1e-11)
     continuous = summary["controller"]["continuous"]
     assert len(continuous["poles"]) == 5 and all(len(p) == 2 for p in continuous["poles"])
@@ -83,11 +110,17 @@ def test_flagship_summary_contract(flagship):
 
 
 def test_cubesat_pid_reproduces_table_4():
-    # Madhana Mohan et al. (2023), Table 4 (python-control step_info, 17 digits printed);
-    # 1e-9 relative, as tests/test_pid_cubesat.py.
+    # Madhana Mohan et al. (2023), Table 4 (python-control step_info, 17 digits printed),
+    # to one step of the step response's time grid as tests/test_pid_cubesat.py explains.
+    from test_pid_cubesat import TABLE_4, table_4_tolerance
+
     run = run_design(DESIGNS / "cubesat_pid.yaml", progress=False)
-    for row in run.paper_comparison:
-        assert row.ours == pytest.approx(row.paper, rel=1e-9), row.quantity
+    rows = {row.quantity: row for row in run.paper_comparison}
+    assert set(rows) >= set(TABLE_4), sorted(rows)  # the report compares every Table 4 entry
+    for key, printed in TABLE_4.items():
+        assert rows[key].paper == printed, key  # the report prints the published value
+        tolerance = table_4_tolerance(key, run.loop.T)
+        assert rows[key].ours == pytest.approx(printed, abs=tolerance), key
     assert run.controller_discrete is None and run.gate.passed
 
 
@@ -96,7 +129,8 @@ def test_skogestad_benchmark_quick():
     # is within the recipe's gate of 1.1 and above the lower bound.
     run = run_design(DESIGNS / "sp_distillation_musyn.yaml", quick=True, progress=False)
     assert run.synthesis.iterations <= 4
-    assert run.synthesis.mu_lower_peak <= run.synthesis.mu_peak < 1.1
+    _assert_mu_certificate(run)
+    assert run.synthesis.mu_peak < 1.1  # the recipe's gate, certified
 
 
 def _summary(**synthesis):

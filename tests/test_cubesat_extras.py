@@ -16,6 +16,8 @@ from magrobust.synthesis.cubesat import (
     sensitivity_weight,
 )
 from magrobust.synthesis.cubesat_sampled import _hybrid_step
+from magrobust.synthesis.hinf import hinfsyn
+from magrobust.synthesis.loopshaping import ncf_generalized_plant
 from magrobust.synthesis.pid import pid_isa
 
 
@@ -72,15 +74,20 @@ def test_sampled_loop_at_100_hz(sampled_100hz):
     d = sampled_100hz
     assert d.Ts == 0.01 and d.controller.dt == 0.01 and d.loop.dt == 0.01
     assert np.all(np.abs(d.poles) < 1)
-    # The sampled loop keeps the continuous crossover (64.8 rad/s) but loses about
-    # ω_c Ts (hold plus backward-difference derivative) of phase and most of its gain
-    # margin, as its phase crossover falls from 369 rad/s to below the Nyquist frequency.
-    c = d.continuous.margins
-    assert d.margins.gain_crossover_rad_s == pytest.approx(c.gain_crossover_rad_s, rel=0.05)
-    assert d.margins.phase_margin_deg < c.phase_margin_deg - 2 * d.hold_phase_lag_deg * 0.9
-    assert d.margins.gain_margin < c.gain_margin / 5
-    assert d.margins.disk_margin < c.disk_margin
-    assert d.margins.phase_crossover_rad_s < np.pi / d.Ts
+    # Independent reference: python-control 0.10's margin() on the sampled loop (its own
+    # crossover search; it agrees to ~1e-5, so 1e-4 relative and 0.01° here).
+    gm, pm, w_pc, w_gc = ct.margin(d.loop)
+    m = d.margins
+    assert m.gain_margin == pytest.approx(gm, rel=1e-4)
+    assert m.phase_margin_deg == pytest.approx(pm, abs=0.01)
+    assert m.phase_crossover_rad_s == pytest.approx(w_pc, rel=1e-4)
+    assert m.gain_crossover_rad_s == pytest.approx(w_gc, rel=1e-4)
+    assert m.phase_crossover_rad_s < np.pi / d.Ts  # below the Nyquist frequency
+    # Sampling delays the loop by about one period (half from the hold, half from the
+    # backward-difference derivative): the phase margin drops by about ω_gc Ts rad, to the
+    # first order in ω_gc Ts = 0.64 (10 % allowed for the higher orders).
+    drop = d.continuous.margins.phase_margin_deg - m.phase_margin_deg
+    assert drop == pytest.approx(np.degrees(m.gain_crossover_rad_s * d.Ts), rel=0.1)
 
 
 def test_sampled_margins_match_their_definitions(sampled_100hz):
@@ -193,13 +200,22 @@ def test_siso_mu_equals_the_textbook_expressions(pid_mu):
 
 def test_pid_mu_figures(pid_mu):
     m = pid_mu
-    assert m.rs_margin == pytest.approx(1 / m.rs_peak, rel=1e-12)
     # Robustly stable for this actuator uncertainty but not robustly performing; the
     # nominal performance is met.
     assert m.rs_peak < 1 < m.rp_peak
     assert np.max(m.nominal_performance) < 1
-    # RS peaks where |T| is large and W_u has risen, between the crossover and 150 rad/s.
-    assert 50 < m.rs_peak_frequency_rad_s < 150
+    # The RS peak is max |W_u T| (SISO: μ of one complex scalar), found independently on a
+    # dense grid from the frequency responses of G, K and W_u; the reported peak is on the
+    # analysis grid, so within one step of that grid from the dense argmax.
+    w = np.logspace(0, 4, 4001)
+    G, K = madhana_mohan2023_plant(), pid_isa(**MADHANA_MOHAN2023_PID)
+    L = G(1j * w).ravel() * K(1j * w).ravel()
+    rs = np.abs(actuator_uncertainty_weight()(1j * w)).ravel() * np.abs(L / (1 + L))
+    step = np.max(np.diff(np.log(m.frequencies_rad_s)))  # relative spacing of the grid
+    assert m.rs_peak == pytest.approx(rs.max(), rel=step**2)  # flat peak: second order
+    # no grid overshoots the true peak, which the dense grid misses by < (its step 0.0023)²
+    assert m.rs_peak <= rs.max() * (1 + 1e-5)
+    assert abs(np.log(m.rs_peak_frequency_rad_s / w[np.argmax(rs)])) <= step
 
 
 def test_rs_margin_is_the_destabilizing_gain_of_a_scaled_weight(pid_mu):
@@ -227,14 +243,15 @@ def test_loopshaping_design(shaped):
     assert Gs_20 == pytest.approx(1.0, rel=1e-9)
     assert d.gamma_min <= d.gamma <= 1.1 * d.gamma_min * (1 + 1e-9)
     assert d.gamma_min < 4  # S&P §9.4.1: γ_min < 4 (25 % coprime uncertainty) is "good"
+    # Independent optimum: the four-block H∞ problem of the shaped plant solved by hinfsyn
+    # (γ-bisection on SLICOT SB10FD, to 1e-6), as in tests/test_loopshaping.py.
+    optimum = hinfsyn(ncf_generalized_plant(d.Gs), 1, 1, backoff=0.0, rel_tol=1e-6)
+    assert d.gamma_min == pytest.approx(optimum.gamma, rel=1e-5)
     # The negative-feedback controller stabilizes the plant and has the plant order + 2.
     assert np.all(shaped.analysis.poles.real < 0)
     assert shaped.controller.nstates == ct.ss(madhana_mohan2023_plant()).nstates + 2
     # Integral action: a type-2 loop tracks steps and ramps (S(0) = 0 to second order).
     assert shaped.analysis.step_info["SteadyStateValue"] == pytest.approx(1.0, rel=1e-9)
-    # b of the unshaped loop is an H∞ norm computed through ncf_closed_loop; the design's
-    # stability margin is that of the shaped loop.
-    assert d.stability_margin == pytest.approx(1 / d.gamma, rel=1e-12)
 
 
 def test_loopshaping_beats_the_pid_on_robustness(shaped, pid_mu):

@@ -75,7 +75,6 @@ def test_chen_plant_dc_gain():
     plant = chen2009_plant(A0, A1, B0)
     # s = 0: G = b0/a0 = 20, W1 = 0.67, W2 = 2.9667, Wunc = 0.3
     np.testing.assert_allclose(plant.system.dcgain(), chen_formula(0.0), rtol=1e-9, atol=1e-14)
-    assert chen_formula(0.0)[3, 3] == pytest.approx(B0 / A0 * 0.5)
 
 
 def test_chen_plant_weights_can_be_overridden():

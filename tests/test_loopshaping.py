@@ -26,7 +26,8 @@ def test_skogestad_example_9_3_gamma_min(example_9_3):
     # RobustAndOptimalControl.jl's glover_mcfarlane test checks the same with atol 0.005).
     _, result = example_9_3
     assert result.gamma_min == pytest.approx(2.34, abs=5e-3)
-    assert result.b_max == pytest.approx(1 / result.gamma_min, rel=1e-12)
+    # b_max = 1/γ_min: the printed 2.34 ± 0.005 puts it within [1/2.345, 1/2.335]
+    assert 1 / 2.345 <= result.b_max <= 1 / 2.335
 
 
 def test_example_9_3_optimum_by_hinfsyn(example_9_3):
@@ -42,9 +43,14 @@ def test_example_9_3_optimum_by_hinfsyn(example_9_3):
 
 def test_example_9_3_controller_is_suboptimal_as_designed(example_9_3):
     G, result = example_9_3
-    assert result.gamma_synthesis == pytest.approx(1.1 * result.gamma_min, rel=1e-12)
+    assert result.gamma_min < result.gamma_synthesis
     assert result.gamma_min <= result.gamma <= result.gamma_synthesis * (1 + 1e-9)
-    assert result.stability_margin == pytest.approx(1 / result.gamma, rel=1e-12)
+    # the stability margin is 1/‖[I; Ks](I − Gs Ks)⁻¹[I, Gs]‖∞, here from frequency responses
+    # on a dense grid (the grid peak is within 1e-4 of the true one at 2000 points/decade)
+    grid = np.logspace(-3, 4, 14001)
+    peak = np.max(four_block_response(result.Gs, result.Ks, grid))
+    assert result.stability_margin == pytest.approx(1 / peak, rel=1e-4)
+    assert result.gamma == pytest.approx(peak, rel=1e-4)
     # K = W1 Ks, compared as frequency responses.
     w = np.logspace(-2, 3, 7)
     W1 = (s + 2) / s

@@ -171,6 +171,10 @@ def test_field_nearly_parallel_to_the_desired_torque(q, w, tilt, scale):
         controller.reset()
         m = controller.step(measurements(q, w, B)).dipole_B_A_m2
         assert np.all(np.isfinite(m)) and np.max(np.abs(m)) <= LIMIT * (1 + 1e-12)
+        # m × B can only be perpendicular to B, and the request u is (nearly) along B: what the
+        # torquers deliver is at most the part of u off the field line, |u| sin(tilt) ≤ tilt|u|
+        torque = np.cross(m, B)
+        assert np.linalg.norm(torque) <= (tilt + 1e-9) * np.linalg.norm(u), controller.name
 
 
 def test_nan_measurements_give_zero_dipole_and_keep_the_filter_state():

@@ -82,15 +82,19 @@ def test_degree_one_is_the_centred_dipole_of_dgrf_2005():
     np.testing.assert_allclose(igrf(r_E, 2005.0, max_degree=1), expected, rtol=1e-12, atol=0)
 
 
-def test_surface_magnitude_is_earthlike():
-    """The surface main field spans about 22,000 nT (South Atlantic) to 67,000 nT (south pole)."""
-    r_km, colat_deg, lon_deg = _random_leo_points(5000, seed=3)
-    r_E, _, _, _ = _spherical_to_cartesian(
-        np.full_like(r_km, REFERENCE_RADIUS_M / 1e3), colat_deg, lon_deg
-    )
-    magnitude = np.linalg.norm(igrf(r_E, 2005.0), axis=-1)
-    assert 2.0e-5 < magnitude.min() < 2.6e-5
-    assert 6.0e-5 < magnitude.max() < 7.0e-5
+def test_surface_magnitude_extremes_match_ppigrf():
+    """The surface field's weakest (South Atlantic) and strongest (near the south magnetic
+    pole) values over 5000 points, against ppigrf 2.1.0 at the same points, ≤ 0.1 nT."""
+    ppigrf = pytest.importorskip("ppigrf", reason="ppigrf is the independent IGRF reference")
+    _, colat_deg, lon_deg = _random_leo_points(5000, seed=3)
+    r_km = np.full_like(colat_deg, REFERENCE_RADIUS_M / 1e3)
+    r_E, _, _, _ = _spherical_to_cartesian(r_km, colat_deg, lon_deg)
+    magnitude_nT = 1e9 * np.linalg.norm(igrf(r_E, 2005.0, max_degree=10), axis=-1)
+    b_r, b_t, b_p = ppigrf.igrf_gc(r_km, colat_deg, lon_deg, _ppigrf_date(2005.0), max_degree=10)
+    expected_nT = np.sqrt(b_r[0] ** 2 + b_t[0] ** 2 + b_p[0] ** 2)
+    assert magnitude_nT.min() == pytest.approx(expected_nT.min(), abs=0.1)
+    assert magnitude_nT.max() == pytest.approx(expected_nT.max(), abs=0.1)
+    assert np.argmin(magnitude_nT) == np.argmin(expected_nT)
 
 
 @settings(max_examples=50, deadline=None)

@@ -295,15 +295,15 @@ def test_drag_decays_circular_orbit_at_analytic_rate():
     assert (a[-1] - a[0]) / t[-1] == pytest.approx(rate, rel=1e-2)
 
 
-def test_perturbed_orbit_stays_near_two_body_over_one_orbit():
-    # Sanity of magnitudes: over one orbit all perturbations together move the satellite by
-    # at most a few tens of km from the Kepler orbit (J2 dominates: ~J2·a ≈ 7 km scale).
-    period = _period(CHEN2009_ORBIT["a_m"])
-    t = np.linspace(0.0, period, 200)
-    full = propagate_orbit(CHEN2009_ORBIT, t)
-    kepler = propagate_orbit(CHEN2009_ORBIT, t, perturbations=())
-    gap = np.linalg.norm(full.r_N - kepler.r_N, axis=1)
-    assert 1e3 < gap.max() < 5e4
+def test_all_perturbations_keep_the_analytic_j2_node_rate():
+    # With J3, J4, drag, Sun and Moon added, the node still regresses at Vallado's secular J2
+    # rate (§9.6) to the same 0.5 %: J4's own node rate is ~J4/J2 (R/p)² ≈ 1e-3 of J2's and
+    # the third bodies' ~1e-4 at this altitude, so a perturbation wired with a wrong sign or
+    # a factor 10 shows as a larger departure (J2's rate itself is -4.9°/day).
+    res = propagate_orbit(CHEN2009_ORBIT, np.arange(0.0, 86400.1, 10.0))
+    node_rate, _ = _secular_rates(res, _period(6743.14e3))
+    expected_node, _ = _j2_rates(6743.14e3, 0.0126, 40.0)
+    assert node_rate == pytest.approx(expected_node, rel=5e-3)
 
 
 def test_reentry_stops_with_solver_error():

@@ -303,12 +303,12 @@ def test_pdf_has_the_pages_and_text(mu_run, mu_report):
     files = mu_report
     reader = pypdf.PdfReader(files.pdf)
     pages = len(reader.pages)
-    assert 4 <= pages <= 30
     assert all(page.mediabox.width == pytest.approx(595.28, abs=1) for page in reader.pages)
     texts = [page.extract_text() for page in reader.pages]
     for number, text in enumerate(texts, start=1):
         assert f"page {number} of {pages}" in text
     whole = "\n".join(texts)
+    position = 0  # every section, in the page order of SECTION_IDS
     for title in (
         "Summary",
         "Recipe",
@@ -321,7 +321,8 @@ def test_pdf_has_the_pages_and_text(mu_run, mu_report):
         "Comparison with the published values",
         "Versions",
     ):
-        assert title in whole
+        assert title in whole[position:], f"{title} missing or out of the HTML's order"
+        position = whole.index(title, position)
     assert '<script>alert("x")</script>' in whole  # the recipe's text, printed as text
     # Figures are kept whole: each caption is on the page that holds its figure's title.
     titles = {

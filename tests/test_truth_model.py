@@ -186,9 +186,11 @@ def test_bdot_detumbles_to_about_twice_the_orbit_rate():
     # Stickler & Alfriend (1974) / Avanzini & Giulietti (2012): with B-dot alone a body in a
     # near-polar orbit settles to a spin of about 2n, following the field line that turns at
     # twice the orbit rate.  Case: the paper's altitude, i = 87°, tilted dipole field, no wheel,
-    # no disturbances, from a 4°/s tumble, 3 orbits (k = 5e6 A m² s/T settles within one);
-    # tolerance ±25 % on the mean of the last orbit (the rate oscillates about 2n along the
-    # orbit; magrobust gives 1.88 n).
+    # no disturbances, from a 4°/s tumble, 3 orbits (k = 5e6 A m² s/T settles within one).
+    # The 2n is the rate at which the field direction turns in inertial space; it is measured
+    # here from the run's own field samples (B_N = C_NB B_B), where its orbit mean must be 2n
+    # to 1 % (measured 2.00 n); the body follows it from below (B-dot damps the rate relative
+    # to the field), the mean of the last orbit within 10 % (measured 1.88 n).
     scenario = Scenario(
         orbit=dict(CIRCULAR, i_deg=87.0),
         duration_s=3 * ORBIT_PERIOD_S,
@@ -202,7 +204,12 @@ def test_bdot_detumbles_to_about_twice_the_orbit_rate():
     rate = np.linalg.norm(result.omega_BN_B_rad_s, axis=1)
     last = result.t_s >= result.t_s[-1] - ORBIT_PERIOD_S
     assert rate[0] > 30 * N_RAD_S
-    assert np.mean(rate[last]) == pytest.approx(2 * N_RAD_S, rel=0.25)
+    C_BN = np.array([dcm_from_quaternion(q) for q in result.q_BN])
+    B_N = np.einsum("kji,kj->ki", C_BN, result.B_B_T)
+    b = B_N / np.linalg.norm(B_N, axis=1, keepdims=True)
+    field_rate = np.linalg.norm(np.cross(b, np.gradient(b, result.t_s, axis=0)), axis=1)
+    assert np.mean(field_rate[last]) == pytest.approx(2 * N_RAD_S, rel=0.01)
+    assert 0.9 * np.mean(field_rate[last]) <= np.mean(rate[last]) <= np.mean(field_rate[last])
 
 
 def test_magnetorquers_saturate_share_time_and_torque_perpendicular_to_b():

@@ -32,11 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: target (relative to magrobust/) → the fast tests that cover it.
 TARGETS = {
     "lti/discretize.py": ["tests/test_discretize.py", "tests/test_discretization_report.py"],
-    "sim/fsw/": [
-        "tests/test_fsw_controllers.py",
-        "tests/test_feedback_linearization.py",
-        "tests/test_truth_model.py",
-    ],
+    "sim/fsw/": ["tests/test_fsw_controllers.py", "tests/test_feedback_linearization.py"],
     "pipeline/gate.py": ["tests/test_gate.py", "tests/test_pipeline.py::test_gate"],
     "pipeline/validation.py": ["tests/test_designs.py", "tests/test_validation_stage.py"],
     "synthesis/hinf.py": ["tests/test_hinf.py", "tests/test_hinfnorm.py"],

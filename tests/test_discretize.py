@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from magrobust.errors import InvalidInputError
-from magrobust.lti.discretize import c2d, d2c
+from magrobust.lti.discretize import C2D_METHODS, c2d, d2c
 
 TS = 0.1
 
@@ -223,60 +223,116 @@ def test_matched_statespace_in_statespace_out():
 # ---------------------------------------------------------------- bad input
 
 
-@pytest.mark.parametrize("Ts", [0.0, -0.1, math.inf, math.nan, "fast"])
+def _raises_exactly(message, call, *args, **kwargs):
+    """The call raises InvalidInputError with exactly this one-line message."""
+    with pytest.raises(InvalidInputError) as caught:
+        call(*args, **kwargs)
+    assert str(caught.value) == message
+
+
+@pytest.mark.parametrize("Ts", [0.0, -0.1, math.inf, math.nan, "fast", None])
 def test_bad_sampling_period(Ts):
-    with pytest.raises(InvalidInputError, match="Ts must be a positive finite"):
-        c2d(ct.tf([1], [1, 1]), Ts)
+    message = f"Ts must be a positive finite number of seconds, got {Ts!r}."
+    _raises_exactly(message, c2d, ct.tf([1], [1, 1]), Ts)
 
 
 def test_unknown_method():
-    with pytest.raises(InvalidInputError, match="Unknown c2d method 'bilinear'"):
-        c2d(ct.tf([1], [1, 1]), TS, "bilinear")
-    with pytest.raises(InvalidInputError, match="Unknown d2c method 'foh'"):
-        d2c(ct.tf([1], [1, 0.5], TS), "foh")
+    _raises_exactly(
+        f"Unknown c2d method 'bilinear'; choose one of {C2D_METHODS}.",
+        c2d, ct.tf([1], [1, 1]), TS, "bilinear",
+    )  # fmt: skip
+    _raises_exactly(
+        "Unknown d2c method 'foh'; choose one of ('zoh', 'tustin').",
+        d2c, ct.tf([1], [1, 0.5], TS), "foh",
+    )  # fmt: skip
 
 
 def test_discrete_system_to_c2d_and_continuous_to_d2c():
-    with pytest.raises(InvalidInputError, match="continuous-time system"):
-        c2d(ct.tf([1], [1, 0.5], TS), TS)
-    with pytest.raises(InvalidInputError, match="discrete-time system"):
-        d2c(ct.tf([1], [1, 0.5]))
+    _raises_exactly(
+        "c2d needs a continuous-time system, but sys is discrete-time.",
+        c2d, ct.tf([1], [1, 0.5], TS), TS,
+    )  # fmt: skip
+    _raises_exactly(
+        "d2c needs a discrete-time system, but sysd is continuous-time.",
+        d2c, ct.tf([1], [1, 0.5]),
+    )  # fmt: skip
+    # dt = None is "unspecified" in python-control (continuous or discrete): refused as well
+    _raises_exactly(
+        "d2c needs a discrete-time system, but sysd is continuous-time.",
+        d2c, ct.ss([[0.5]], [[1]], [[1]], [[0]], None),
+    )  # fmt: skip
 
 
 def test_non_proper_transfer_function():
-    with pytest.raises(InvalidInputError, match="not proper"):
-        c2d(ct.tf([1, 0, 1], [1, 1]), TS)
+    message = (
+        "c2d's sys is not proper: entry (0, 0) has a numerator of higher degree than its "
+        "denominator."
+    )
+    _raises_exactly(message, c2d, ct.tf([1, 0, 1], [1, 1]), TS)
+    # a leading zero coefficient does not count: (0 s² + s + 1)/(s + 1) is proper
+    assert c2d(ct.tf([0.0, 1.0, 1.0], [1.0, 1.0]), TS).dt == TS
+    mimo = ct.tf([[[1.0], [1.0]], [[1.0], [1.0, 0.0, 2.0]]], [[[1.0, 1.0]] * 2] * 2)
+    _raises_exactly(message.replace("(0, 0)", "(1, 1)"), c2d, mimo, TS)
+    _raises_exactly(
+        "d2c's sysd is not proper: entry (0, 0) has a numerator of higher degree than its "
+        "denominator.",
+        d2c, ct.tf([1, 0, 1], [1, 1], TS),
+    )  # fmt: skip
 
 
 def test_matched_on_mimo():
-    with pytest.raises(InvalidInputError, match="needs a SISO system"):
-        c2d(_stable_system(9), TS, "matched")
+    _raises_exactly(
+        "c2d method 'matched' needs a SISO system, got 2 outputs and 2 inputs.",
+        c2d, _stable_system(9), TS, "matched",
+    )  # fmt: skip
 
 
-@pytest.mark.parametrize("w0", [0.0, -1.0, math.pi / TS, 100.0])
+@pytest.mark.parametrize("w0", [0.0, -1.0, math.pi / TS, 100.0, math.inf])
 def test_prewarp_outside_range(w0):
-    with pytest.raises(InvalidInputError, match=r"prewarp_rad_s must lie in \(0, pi/Ts\)"):
-        c2d(ct.tf([1], [1, 1]), TS, "tustin", prewarp_rad_s=w0)
+    message = f"prewarp_rad_s must lie in (0, pi/Ts) = (0, {math.pi / TS:.6g}) rad/s, got {w0!r}."
+    _raises_exactly(message, c2d, ct.tf([1], [1, 1]), TS, "tustin", prewarp_rad_s=w0)
 
 
 def test_prewarp_with_other_method():
-    with pytest.raises(InvalidInputError, match="tustin' only"):
-        c2d(ct.tf([1], [1, 1]), TS, "zoh", prewarp_rad_s=1.0)
+    _raises_exactly(
+        "prewarp_rad_s applies to method 'tustin' only, not 'zoh'.",
+        c2d, ct.tf([1], [1, 1]), TS, "zoh", prewarp_rad_s=1.0,
+    )  # fmt: skip
+    Kd = c2d(ct.tf([1], [1, 1]), TS, "zoh")
+    _raises_exactly(
+        "prewarp_rad_s applies to method 'tustin' only, not 'zoh'.",
+        d2c, Kd, "zoh", prewarp_rad_s=1.0,
+    )  # fmt: skip
 
 
 def test_not_a_system():
-    with pytest.raises(InvalidInputError, match=r"must be a control\.StateSpace"):
-        c2d(np.eye(2), TS)
+    _raises_exactly(
+        "c2d's sys must be a control.StateSpace or control.TransferFunction, got ndarray.",
+        c2d, np.eye(2), TS,
+    )  # fmt: skip
+    _raises_exactly(
+        "d2c's sysd must be a control.StateSpace or control.TransferFunction, got list.",
+        d2c, [1.0],
+    )  # fmt: skip
 
 
 def test_d2c_zoh_rejects_pole_on_negative_real_axis():
-    with pytest.raises(InvalidInputError, match="negative real axis"):
-        d2c(ct.ss([[-0.5]], [[1]], [[1]], [[0]], TS), "zoh")
+    message = (
+        "d2c 'zoh' needs A_d without eigenvalues at 0 or on the negative real axis "
+        "(no real continuous equivalent exists)."
+    )
+    _raises_exactly(message, d2c, ct.ss([[-0.5]], [[1]], [[1]], [[0]], TS), "zoh")
+    _raises_exactly(message, d2c, ct.ss([[0.0]], [[1]], [[1]], [[0]], TS), "zoh")
+    # a complex pair near the negative axis is fine: a real logarithm exists
+    pair = ct.ss([[-0.5, 0.3], [-0.3, -0.5]], [[1], [0]], [[1, 0]], [[0]], TS)
+    assert d2c(pair, "zoh").isctime(strict=True)
 
 
 def test_d2c_tustin_rejects_pole_at_minus_one():
-    with pytest.raises(InvalidInputError, match="z = -1"):
-        d2c(ct.ss([[-1.0]], [[1]], [[1]], [[0]], TS), "tustin")
+    _raises_exactly(
+        "d2c 'tustin' needs A_d without an eigenvalue at z = -1.",
+        d2c, ct.ss([[-1.0]], [[1]], [[1]], [[0]], TS), "tustin",
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------- Chen, Jing & Li (2009), V.A
@@ -419,8 +475,10 @@ def test_d2c_rejects_prewarp_outside_range_and_unspecified_period():
     Kd = c2d(ct.tf([1.0], [1.0, 1.0]), TS, "tustin")
     with pytest.raises(InvalidInputError, match=r"prewarp_rad_s must lie in \(0, pi/Ts\)"):
         d2c(Kd, "tustin", prewarp_rad_s=math.pi / TS)
-    with pytest.raises(InvalidInputError, match="numeric sampling period"):
-        d2c(ct.tf([1.0], [1.0, 0.5], True))
+    _raises_exactly(
+        "d2c needs a numeric sampling period, but sysd.dt is True.",
+        d2c, ct.tf([1.0], [1.0, 0.5], True),
+    )  # fmt: skip
 
 
 def test_frequency_scale_stretches_the_frequency_axis():

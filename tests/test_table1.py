@@ -7,8 +7,8 @@ storm scenario starts where the detumbling leaves off (wheel at its bias, pitch 
 the negative orbit normal, no inertial transverse rate) and runs the same three controllers,
 built by the example's own :func:`table_cases` with its choices, for 12,000 s.  A second
 comparison runs the whole 35,000 s sequence from the first seeded random tumble at the
-design bandwidth σ = 0.03, where the survey of ``--sigmas`` finds the paper's time ordering
-from every tumble.
+recipes' design bandwidth σ = 0.064 (the nutation frequency, see the recipes' assumption),
+where the paper's time ordering does not reproduce (an xfail with the measured times).
 """
 
 from __future__ import annotations
@@ -42,9 +42,9 @@ def _short_scenario():
     return chen2009_storm_scenario(duration_s=12_000.0, seed=2009, initial=initial)
 
 
-def _low_bandwidth_scenario():
+def _full_sequence_scenario():
     # The full 35,000 s sequence (spin-up, B-dot, acquisition) from the first seeded random
-    # tumble; the three laws run at the design bandwidth σ = 0.03 instead of the default.
+    # tumble, at the recipes' σ.
     initial = table1.random_tumbles(1)[0]
     return chen2009_storm_scenario(duration_s=35_000.0, seed=2009, initial=initial)
 
@@ -52,7 +52,7 @@ def _low_bandwidth_scenario():
 #: The two comparisons checked against Table I: scenario builder and design bandwidth σ.
 _TABLES = {
     "short scenario": (_short_scenario, table1.SIGMA),
-    "full sequence, sigma 0.03": (_low_bandwidth_scenario, 0.03),
+    "full sequence": (_full_sequence_scenario, table1.SIGMA),
 }
 
 
@@ -81,12 +81,26 @@ def test_the_three_runs_share_scenario_and_seed(short_table):
 
 
 # Paper (Table I): μ 1.366e4 s < quasi-PD 1.940e4 s < classical PD 2.867e4 s.  Measured here
-# (magrobust, seed 2009): short scenario μ 3,423 s, quasi-PD 3,519 s, classical PD 4,001 s;
-# full sequence at σ = 0.03 μ 17,172 s, quasi-PD 18,034 s, classical PD 23,428 s.  σ = 0.03
-# is not the paper's: it was picked from magrobust's survey
-# (`--tumbles 8 --sigmas 0.02,0.03,0.045,0.064,0.09`), which finds this ordering from all
-# eight tumbles at σ = 0.03 but from two of eight at the default σ = 0.064.
-@pytest.mark.parametrize("name", list(_TABLES))
+# (magrobust, seed 2009): short scenario μ 3,423 s, quasi-PD 3,519 s, classical PD 4,001 s.
+# The full sequence at the recipes' σ = 0.064 does not reproduce it; magrobust's survey
+# (`--tumbles 8 --sigmas ...`) finds the ordering from two of eight tumbles at σ = 0.064
+# (from all eight at σ = 0.03, a bandwidth chosen after the fact, so not tested here).
+_TIME_NOT_REPRODUCED = (
+    "Chen 2009 Table I time ordering not reproduced by the full sequence at the recipes' "
+    "sigma 0.064 from the first seeded tumble: mu 19,156 s < classical PD 20,218 s < "
+    "quasi-PD 22,010 s"
+)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "short scenario",
+        pytest.param(
+            "full sequence", marks=pytest.mark.xfail(strict=True, reason=_TIME_NOT_REPRODUCED)
+        ),
+    ],
+)
 def test_recovery_time_ordering_of_table_i(tables, name):
     times = {k: r.recovery_time_s for k, r in tables[name].items()}
     assert all(t is not None for t in times.values()), times
@@ -115,9 +129,9 @@ _ENERGY_NOT_REPRODUCED = (
                 "terms",
             ),
             (
-                "full sequence, sigma 0.03",
-                "classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5 although the time ordering "
-                "holds (the PD is cheapest in all 40 runs of the survey)",
+                "full sequence",
+                "classical PD 4.03e5 < mu 4.67e5 < quasi-PD 5.55e5 (the PD is cheapest in all "
+                "40 runs of the survey)",
             ),
         )
     ],

@@ -262,10 +262,14 @@ def test_design_exits_1_when_the_gate_fails(tmp_path, capsys):
     # bound on the recovery time fails; the report folder is still written.
     gate = "  simulations: {recovery_time_s_max: 100.0}\n"
     out = tmp_path / "failed"
-    recipe = _quasi_pd_copy(tmp_path, gate=gate, formats="[]")
+    recipe = _quasi_pd_copy(tmp_path, gate=gate)
     assert main(["design", str(recipe), "--quick", "--out", str(out), "--no-progress"]) == 1
     summary = json.loads((out / "summary.json").read_text())
     assert summary["gate"]["passed"] is False
+    # the report states the failed verdict, nowhere a passed one
+    page = (out / "report.html").read_text(encoding="utf-8")
+    assert '<span class="verdict failed">FAILED</span>' in page
+    assert "PASSED" not in page
     (reason,) = summary["gate"]["reasons"]
     match = re.fullmatch(
         r"simulations\.storm\S*\.recovery_time_s = (\S+) is .* above the bound 100", reason

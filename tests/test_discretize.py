@@ -202,6 +202,7 @@ def test_statespace_names_survive(method):
     back = d2c(sysd, "tustin" if method == "tustin" else "zoh")
     assert back.isctime(strict=True)
     assert back.input_labels == sys.input_labels and back.output_labels == sys.output_labels
+    assert back.state_labels == sys.state_labels  # d2c keeps the state coordinates
 
 
 @pytest.mark.parametrize("method", ["zoh", "foh", "tustin", "matched", "impulse"])
@@ -218,6 +219,35 @@ def test_matched_statespace_in_statespace_out():
     Kd = c2d(sys, TS, "matched")
     assert isinstance(Kd, ct.StateSpace)
     assert Kd.input_labels == sys.input_labels
+    assert Kd.output_labels == sys.output_labels
+
+
+def test_matched_realizes_a_non_minimal_statespace_minimally():
+    # (s+1)/((s+1)(s+2)) as a 2-state realization: the cancelling pair goes (z-domain order 1)
+    sys = ct.ss(ct.tf([1.0, 1.0], [1.0, 3.0, 2.0]))
+    Kd = c2d(sys, TS, "matched")
+    assert Kd.nstates == 1
+    e = math.exp(-2 * TS)
+    assert complex(Kd(1.0)) == pytest.approx(0.5, rel=1e-9)  # DC gain of 1/(s+2)
+    np.testing.assert_allclose(Kd.poles(), [e], rtol=1e-9)
+
+
+def test_matched_integrator_and_static_gain():
+    # 1/s: pole z = 1, relative degree 1 (no z = -1 zero), gain matched at s0 = 0.1/Ts
+    # = 1 rad/s: K(z) = (e^{Ts} - 1)/(z - 1) (matched pole-zero, Franklin-Powell-Workman 6.3.2)
+    Kd = c2d(ct.tf([1.0], [1.0, 0.0]), TS, "matched")
+    for z in (0.5, np.exp(0.3j)):
+        assert complex(Kd(z)) == pytest.approx((math.exp(TS) - 1) / (z - 1), rel=1e-12)
+    static = c2d(ct.tf([2.5], [1.0]), TS, "matched")
+    assert complex(static(0.3)) == pytest.approx(2.5, rel=1e-15)
+
+
+def test_matched_gain_point_skips_a_pole_at_the_first_candidate():
+    # 1/(s (s - 1)), Ts = 0.1: s = 0 and s0 = 0.1/Ts = 1 rad/s are poles, so the gain is
+    # matched at the next candidate, s0 = 0.2/Ts = 2 rad/s.
+    K = ct.tf([1.0], [1.0, -1.0, 0.0])
+    Kd = c2d(K, TS, "matched")
+    assert complex(Kd(math.exp(2.0 * TS))) == pytest.approx(complex(K(2.0)), rel=1e-12)
 
 
 # ---------------------------------------------------------------- bad input
@@ -256,7 +286,9 @@ def test_discrete_system_to_c2d_and_continuous_to_d2c():
         "d2c needs a discrete-time system, but sysd is continuous-time.",
         d2c, ct.tf([1], [1, 0.5]),
     )  # fmt: skip
-    # dt = None is "unspecified" in python-control (continuous or discrete): refused as well
+    # dt = None is "unspecified" in python-control (continuous or discrete): c2d takes it as
+    # continuous, d2c refuses it
+    assert c2d(ct.ss([[-1.0]], [[1]], [[1]], [[0]], None), TS).dt == TS
     _raises_exactly(
         "d2c needs a discrete-time system, but sysd is continuous-time.",
         d2c, ct.ss([[0.5]], [[1]], [[1]], [[0]], None),
@@ -269,6 +301,7 @@ def test_non_proper_transfer_function():
         "denominator."
     )
     _raises_exactly(message, c2d, ct.tf([1, 0, 1], [1, 1]), TS)
+    _raises_exactly(message, c2d, ct.tf([1, 0, 0], [1, 1]), TS)  # s²/(s + 1): trailing zeros
     # a leading zero coefficient does not count: (0 s² + s + 1)/(s + 1) is proper
     assert c2d(ct.tf([0.0, 1.0, 1.0], [1.0, 1.0]), TS).dt == TS
     mimo = ct.tf([[[1.0], [1.0]], [[1.0], [1.0, 0.0, 2.0]]], [[[1.0, 1.0]] * 2] * 2)
@@ -284,6 +317,10 @@ def test_matched_on_mimo():
     _raises_exactly(
         "c2d method 'matched' needs a SISO system, got 2 outputs and 2 inputs.",
         c2d, _stable_system(9), TS, "matched",
+    )  # fmt: skip
+    _raises_exactly(
+        "c2d method 'matched' needs a SISO system, got 2 outputs and 1 inputs.",
+        c2d, _stable_system(9, m=1, p=2), TS, "matched",
     )  # fmt: skip
 
 
@@ -326,6 +363,8 @@ def test_d2c_zoh_rejects_pole_on_negative_real_axis():
     # a complex pair near the negative axis is fine: a real logarithm exists
     pair = ct.ss([[-0.5, 0.3], [-0.3, -0.5]], [[1], [0]], [[1, 0]], [[0]], TS)
     assert d2c(pair, "zoh").isctime(strict=True)
+    static = d2c(ct.ss([], [], [], [[3.0]], TS), "zoh")  # no states: D kept
+    assert static.isctime(strict=True) and static.D[0, 0] == 3.0
 
 
 def test_d2c_tustin_rejects_pole_at_minus_one():

@@ -33,15 +33,62 @@ ROOT = Path(__file__).resolve().parents[1]
 TARGETS = {
     "lti/discretize.py": ["tests/test_discretize.py", "tests/test_discretization_report.py"],
     "sim/fsw/": ["tests/test_fsw_controllers.py", "tests/test_feedback_linearization.py"],
-    "pipeline/gate.py": ["tests/test_gate.py", "tests/test_pipeline.py::test_gate"],
+    "pipeline/gate.py": ["tests/test_gate.py", "tests/test_pipeline.py", "-k", "gate"],
     "pipeline/validation.py": ["tests/test_designs.py", "tests/test_validation_stage.py"],
     "synthesis/hinf.py": ["tests/test_hinf.py", "tests/test_hinfnorm.py"],
     "synthesis/mu*.py": ["tests/test_mussv.py", "tests/test_musyn.py"],
     "report/sections.py": ["tests/test_report.py", "tests/test_report_verdict.py"],
 }
 
+_D = "magrobust.lti.discretize."
+_REAL_LOG = (
+    "unreachable check: a real matrix with no eigenvalue on the closed negative real axis has "
+    "a real principal logarithm (Higham, Functions of Matrices, 2008, Thm 1.31), and d2c has "
+    "refused the others just before"
+)
+_REAL_POLY = (
+    "np.poly of real or conjugate-pair roots is already real, so real_if_close returns before "
+    "reading tol, and .real follows anyway"
+)
+
 #: mutant name → why no test can kill it (excluded from the percentage).
-EQUIVALENT: dict[str, str] = {}
+EQUIVALENT: dict[str, str] = {
+    _D + "x__as_statespace__mutmut_1": "ct.ss(StateSpace) returns an equal copy (names kept)",
+    _D + "x__c2d_matched__mutmut_8": "ct.tf(TransferFunction) returns an equal copy",
+    _D + "x__c2d_matched__mutmut_9": (
+        "a StateSpace has the same zeros(), poles(), dcgain() and evaluation as its tf"
+    ),
+    _D + "x__c2d_matched__mutmut_46": "adds 0.0 to the candidates a second time (already first)",
+    _D + "x__c2d_matched__mutmut_49": "a 20th candidate, used only if 19 candidates were roots",
+    _D + "x__c2d_matched__mutmut_51": "scale only widens a 1e-6 exclusion around each root",
+    _D + "x__c2d_matched__mutmut_57": "scale only widens a 1e-6 exclusion around each root",
+    _D + "x__c2d_matched__mutmut_61": "scale is not read when there are no roots",
+    _D + "x__c2d_matched__mutmut_70": "> vs >= at exactly 1e-6 scale from a root (measure zero)",
+    _D + "x__c2d_matched__mutmut_71": "scale only widens a 1e-6 exclusion around each root",
+    _D + "x__c2d_matched__mutmut_75": "K(0) and dcgain() agree where s0 = 0 is not a root",
+    _D + "x__c2d_matched__mutmut_94": "np.poly([]) is [1.0], so gain * poly = [gain]",
+    _D + "x__c2d_matched__mutmut_97": _REAL_POLY,
+    _D + "x__c2d_matched__mutmut_99": _REAL_POLY,
+    _D + "x__c2d_matched__mutmut_101": _REAL_POLY,
+    _D + "x__c2d_matched__mutmut_105": _REAL_POLY,
+    _D + "x__c2d_matched__mutmut_107": _REAL_POLY,
+    _D + "x__c2d_matched__mutmut_109": _REAL_POLY,
+    _D + "x__check_system__mutmut_13": "numpy 2 reads trim_zeros' 'F' as 'f'",
+    _D + "x__check_system__mutmut_21": "numpy 2 reads trim_zeros' 'F' as 'f'",
+    _D + "x_c2d__mutmut_40": "ct.ss stores float matrices: asarray(dtype=None) is the same",
+    _D + "x_c2d__mutmut_42": "ct.ss stores float matrices: asarray(dtype=None) is the same",
+    _D + "x_d2c__mutmut_40": "ct.ss stores float matrices: asarray(dtype=None) is the same",
+    _D + "x_d2c__mutmut_42": "ct.ss stores float matrices: asarray(dtype=None) is the same",
+    _D + "x_d2c__mutmut_46": "eigvals of a 0×0 matrix is the empty array",
+    _D + "x_d2c__mutmut_55": "< vs <= on |Im λ| at exactly 1e-12 |λ| (measure zero)",
+    _D + "x_d2c__mutmut_56": "same threshold for |λ| ≤ 1 (every stable discrete pole)",
+    _D + "x_d2c__mutmut_62": "a 2e-12 instead of 1e-12 imaginary tolerance (measure zero)",
+    _D + "x_d2c__mutmut_112": "< vs <= at exactly 1e-10 from z = -1 (measure zero)",
+    **{
+        _D + f"x_d2c__mutmut_{k}": _REAL_LOG
+        for k in (80, 82, 84, 86, 87, 88, 93, 96, 98, 100, 101, 102, 103, 104)
+    },
+}
 
 _STATUS = re.compile(r"^\s*(magrobust\.\S+): (.+)$")
 
@@ -63,13 +110,16 @@ def _copy_checkout(destination: Path) -> None:
 
 
 def _existing_tests(tests: list[str], root: Path) -> list[str]:
-    return [t for t in tests if (root / t.split("::")[0]).exists()]
+    """The selection without test files that do not exist (yet); options are kept."""
+    return [t for t in tests if not t.startswith("tests/") or (root / t.split("::")[0]).exists()]
 
 
 def _configure(scratch: Path, target: str, tests: list[str]) -> None:
     """Append a [tool.mutmut] section for this target to the scratch copy's pyproject.toml."""
     pattern = f"magrobust/{target}" + ("*" if target.endswith("/") else "")
-    also_copy = [p for p in ("designs", "examples", "README.md", "benchmarks") if (scratch / p).exists()]
+    also_copy = [
+        p for p in ("designs", "examples", "README.md", "benchmarks") if (scratch / p).exists()
+    ]
     section = (
         "\n[tool.mutmut]\n"
         f"source_paths = {json.dumps(['magrobust'])}\n"
@@ -102,19 +152,24 @@ def run_target(target: str, *, max_children: int, keep: bool) -> dict:
             check=False,
             stdout=subprocess.DEVNULL,
         )
-        listing = subprocess.run(
-            ["mutmut", "results", "--all", "true"],
-            cwd=scratch,
-            env=env,
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout
+        return _statuses(scratch, env)
     finally:
         if not keep:
             shutil.rmtree(scratch, ignore_errors=True)
         else:
             print(f"{target}: scratch copy kept in {scratch}", file=sys.stderr)
+
+
+def _statuses(scratch: Path, env) -> dict[str, str]:
+    """mutant name → mutmut's status (killed, survived, timeout, not checked, ...)."""
+    listing = subprocess.run(
+        ["mutmut", "results", "--all", "true"],
+        cwd=scratch,
+        env={k: v for k, v in env.items() if k != "PYTHONPATH"},
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     statuses: dict[str, str] = {}
     for line in listing.splitlines():
         match = _STATUS.match(line)
@@ -151,6 +206,12 @@ def main(argv=None) -> int:
     parser.add_argument("--keep", action="store_true", help="keep the scratch copies")
     parser.add_argument("--survivors", action="store_true", help="print surviving mutants")
     parser.add_argument("--json", type=Path, help="also write the statuses to this file")
+    parser.add_argument(
+        "--from-scratch",
+        type=Path,
+        metavar="DIR",
+        help="tabulate a kept scratch copy (--keep) of the single target given, no new run",
+    )
     args = parser.parse_args(argv)
     if args.list:
         for target, tests in TARGETS.items():
@@ -160,12 +221,16 @@ def main(argv=None) -> int:
     if unknown:
         parser.error(f"unknown targets {unknown}; choose from {list(TARGETS)}")
     results = {}
-    for target in args.targets or list(TARGETS):
+    if args.from_scratch is not None:
+        if len(args.targets) != 1:
+            parser.error("--from-scratch needs exactly one target")
+        results[args.targets[0]] = _statuses(args.from_scratch, os.environ)
+    for target in [] if args.from_scratch else args.targets or list(TARGETS):
         results[target] = run_target(target, max_children=args.max_children, keep=args.keep)
         print(tabulate({target: results[target]}).splitlines()[-1], file=sys.stderr, flush=True)
     print(tabulate(results))
     if args.survivors:
-        for target, statuses in results.items():
+        for statuses in results.values():
             for name, status in sorted(statuses.items()):
                 if status != "killed" and name not in EQUIVALENT:
                     print(f"{status}: {name}")

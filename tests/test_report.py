@@ -528,3 +528,12 @@ def test_any_recipe_text_reads_back_as_text(text):
     assert parsed.parts["h1"] == f"Design report: n{text}"
     assert parsed.parts["pre"] == f"name: {text}\n"
     assert _parse(page).scripts == 0
+
+
+def test_the_verdict_follows_the_gate(pid_run):
+    # Table 4's overshoot 1.715 % (Madhana Mohan et al. 2023) against a 1 % and a 5 % bound.
+    for bound, shown, hidden in ((1.0, "FAILED", "PASSED"), (5.0, "PASSED", "FAILED")):
+        run = replace(pid_run, gate=_gate("step_info.Overshoot", 1.715231581888288, bound))
+        page = render_html(run)
+        assert f'<span class="verdict {shown.lower()}">{shown}</span>' in page
+        assert hidden not in page

@@ -171,6 +171,10 @@ def test_field_nearly_parallel_to_the_desired_torque(q, w, tilt, scale):
         controller.reset()
         m = controller.step(measurements(q, w, B)).dipole_B_A_m2
         assert np.all(np.isfinite(m)) and np.max(np.abs(m)) <= LIMIT * (1 + 1e-12)
+        # m × B can only be perpendicular to B, and the request u is (nearly) along B: what the
+        # torquers deliver is at most the part of u off the field line, |u| sin(tilt) ≤ tilt|u|
+        torque = np.cross(m, B)
+        assert np.linalg.norm(torque) <= (tilt + 1e-9) * np.linalg.norm(u), controller.name
 
 
 def test_nan_measurements_give_zero_dipole_and_keep_the_filter_state():
@@ -272,6 +276,15 @@ def _drive(controller, y_sequence, rng):
     return np.array(mus), np.array(vs), np.array(ydots)
 
 
+def _seeded_drss(order, *, seed):
+    """A random stable SISO K(z) (Ts = 0.1 s) like control.drss, drawn from a seeded generator."""
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(order, order))
+    A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))  # spectral radius 0.9: stable
+    B, C, D = rng.normal(size=(order, 1)), rng.normal(size=(1, order)), rng.normal(size=(1, 1))
+    return control.ss(A, B, C, D, 0.1)
+
+
 @pytest.mark.parametrize(
     "K",
     [
@@ -280,7 +293,7 @@ def _drive(controller, y_sequence, rng):
         pytest.param(
             control.c2d(control.tf([1.0, 0.5], [1.0, 0.3, 0.02]), 0.1, "zoh"), id="c2d'd tf"
         ),
-        pytest.param(control.drss(4, 1, 1, dt=0.1), id="random drss(4)"),
+        pytest.param(_seeded_drss(4, seed=283), id="random drss(4)"),
     ],
 )
 def test_discrete_filter_equals_forced_response(K):
@@ -330,7 +343,7 @@ def test_lti_controller_rejects_bad_systems():
     with pytest.raises(InvalidInputError, match="sample time"):
         MuController(control.tf([1.0], [1.0, -0.5], dt=0.2))
     with pytest.raises(InvalidInputError, match="SISO"):
-        MuController(control.drss(2, 2, 1, dt=0.1))
+        MuController(control.ss(np.diag([0.5, 0.2]), np.ones((2, 1)), np.eye(2), 0.0, 0.1))
     with pytest.raises(InvalidInputError, match="StateSpace"):
         MuController("K")
     controller = MuController()

@@ -252,9 +252,8 @@ def test_an_augmented_plant_beyond_the_measured_size_is_refused(tmp_path, capsys
     from magrobust.recipes.schema import MAX_AUGMENTED_ORDER
 
     factor = "*((s+2)/(s+1))^18"
-    text = FLAGSHIP.replace(
-        'W1: "(67.003*s + 0.2680)/(s + 0.4)"', f'W1: "(67.003*s + 0.2680)/(s + 0.4){factor}"'
-    ).replace('W2: "(356*s + 0.356)/(s + 0.12)"', f'W2: "(356*s + 0.356)/(s + 0.12){factor}"')
+    text, count = re.subn(r'^(  W[12]: "[^"]+)"', rf'\1{factor}"', FLAGSHIP, flags=re.M)
+    assert count == 2, "the flagship sets W1 and W2 as transfer-function text"
     path = tmp_path / "big.yaml"
     path.write_text(text)
     err = _refused(capsys, ["check", str(path), "--quick"], str(path), "weights.W", "41 states")

@@ -7,8 +7,8 @@ storm scenario starts where the detumbling leaves off (wheel at its bias, pitch 
 the negative orbit normal, no inertial transverse rate) and runs the same three controllers,
 built by the example's own :func:`table_cases` with its choices, for 12,000 s.  A second
 comparison runs the whole 35,000 s sequence from the first seeded random tumble at the
-design bandwidth σ = 0.03, where the survey of ``--sigmas`` finds the paper's time ordering
-from every tumble.
+recipes' design bandwidth σ = 0.064 (the nutation frequency, see the recipes' assumption),
+where the paper's time ordering does not reproduce (an xfail with the measured times).
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from __future__ import annotations
 import importlib.util
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -42,9 +43,9 @@ def _short_scenario():
     return chen2009_storm_scenario(duration_s=12_000.0, seed=2009, initial=initial)
 
 
-def _low_bandwidth_scenario():
+def _full_sequence_scenario():
     # The full 35,000 s sequence (spin-up, B-dot, acquisition) from the first seeded random
-    # tumble; the three laws run at the design bandwidth σ = 0.03 instead of the default.
+    # tumble, at the recipes' σ.
     initial = table1.random_tumbles(1)[0]
     return chen2009_storm_scenario(duration_s=35_000.0, seed=2009, initial=initial)
 
@@ -52,7 +53,7 @@ def _low_bandwidth_scenario():
 #: The two comparisons checked against Table I: scenario builder and design bandwidth σ.
 _TABLES = {
     "short scenario": (_short_scenario, table1.SIGMA),
-    "full sequence, sigma 0.03": (_low_bandwidth_scenario, 0.03),
+    "full sequence": (_full_sequence_scenario, table1.SIGMA),
 }
 
 
@@ -81,12 +82,26 @@ def test_the_three_runs_share_scenario_and_seed(short_table):
 
 
 # Paper (Table I): μ 1.366e4 s < quasi-PD 1.940e4 s < classical PD 2.867e4 s.  Measured here
-# (magrobust, seed 2009): short scenario μ 3,423 s, quasi-PD 3,519 s, classical PD 4,001 s;
-# full sequence at σ = 0.03 μ 17,172 s, quasi-PD 18,034 s, classical PD 23,428 s.  σ = 0.03
-# is not the paper's: it was picked from magrobust's survey
-# (`--tumbles 8 --sigmas 0.02,0.03,0.045,0.064,0.09`), which finds this ordering from all
-# eight tumbles at σ = 0.03 but from two of eight at the default σ = 0.064.
-@pytest.mark.parametrize("name", list(_TABLES))
+# (magrobust, seed 2009): short scenario μ 3,423 s, quasi-PD 3,519 s, classical PD 4,001 s.
+# The full sequence at the recipes' σ = 0.064 does not reproduce it; magrobust's survey
+# (`--tumbles 8 --sigmas ...`) finds the ordering from two of eight tumbles at σ = 0.064
+# (from all eight at σ = 0.03, a bandwidth chosen after the fact, so not tested here).
+_TIME_NOT_REPRODUCED = (
+    "Chen 2009 Table I time ordering not reproduced by the full sequence at the recipes' "
+    "sigma 0.064 from the first seeded tumble: mu 19,156 s < classical PD 20,218 s < "
+    "quasi-PD 22,010 s"
+)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "short scenario",
+        pytest.param(
+            "full sequence", marks=pytest.mark.xfail(strict=True, reason=_TIME_NOT_REPRODUCED)
+        ),
+    ],
+)
 def test_recovery_time_ordering_of_table_i(tables, name):
     times = {k: r.recovery_time_s for k, r in tables[name].items()}
     assert all(t is not None for t in times.values()), times
@@ -115,9 +130,9 @@ _ENERGY_NOT_REPRODUCED = (
                 "terms",
             ),
             (
-                "full sequence, sigma 0.03",
-                "classical PD 2.72e5 < quasi-PD 3.33e5 < mu 3.45e5 although the time ordering "
-                "holds (the PD is cheapest in all 40 runs of the survey)",
+                "full sequence",
+                "classical PD 4.03e5 < mu 4.67e5 < quasi-PD 5.55e5 (the PD is cheapest in all "
+                "40 runs of the survey)",
             ),
         )
     ],
@@ -127,21 +142,39 @@ def test_energy_ordering_of_table_i(tables, name):
     assert energies["mu-synthesis"] < energies["quasi-PD"] < energies["classical PD"], energies
 
 
-def test_own_mu_row_flies_magrobusts_synthesized_controller_beside_the_papers_mu_row():
-    # --own-mu: the flagship recipe's D-K controller (5 states, certified μ 0.8897 <
-    # the paper's γ 0.9986, tests/test_pipeline.py) in place of the printed K(z).
+def test_own_mu_rows_fly_magrobusts_synthesized_controllers_beside_the_papers_mu_row():
+    # --own-mu: the flagship recipe's D-K controller and the same design with the paper's W2
+    # (examples/recipes/chen2009_mu_paper_weights.yaml) in place of the printed K(z).
     K = table1.magrobust_mu_controller()
     printed = table1.scaled_mu_design()["K"]
     assert (K.nstates, K.dt) == (5, 0.1)
     # DC gain of the printed K(s) (Chen et al. 2009, §V.A): −7.9542·5·0.4·0.02247·9.971e−4 /
-    # (4.989·0.577·0.3081·0.1·0.02001) = −0.2008, kept by the scaling and the zoh; magrobust's
-    # own K has a positive DC gain (+16.7, the recipe's interconnection assumption).
+    # (4.989·0.577·0.3081·0.1·0.02001) = −0.2008, kept by the scaling and the zoh.
     assert float(np.real(printed(1.0))) == pytest.approx(-0.2008, rel=1e-3)
-    assert float(np.real(K(1.0))) > 0.0
     table = table1.run(duration_s=20.0, processes=1, own_mu=True)
     rows = {row["controller"]: row for row in table["rows"]}
-    assert list(rows) == [*table1.PAPER_TABLE_I, table1.OWN_MU_LABEL]
-    assert rows[table1.OWN_MU_LABEL]["paper"] == table1.PAPER_TABLE_I["mu-synthesis"]
+    assert list(rows) == [*table1.PAPER_TABLE_I, *table1.OWN_MU_RECIPES]
+    for label in table1.OWN_MU_RECIPES:
+        assert rows[label]["paper"] == table1.PAPER_TABLE_I["mu-synthesis"]
+    for row in rows.values():
+        assert len(row["saturation_duty"]) == 3
+        assert all(0.0 <= duty <= 1.0 for duty in row["saturation_duty"])
+
+
+def test_saturation_duty_counts_each_torquer_at_its_limit():
+    # Stored ticks of one run: x at +10 A m² twice, z at −10 once, y never at the limit.
+    dipole = np.array([[10.0, 3.0, -1.0], [10.0, -9.99, 2.0], [1.0, 0.0, -10.0], [0, 0, 0]])
+    result = SimpleNamespace(histories={"dipole_B_A_m2": dipole})
+    assert table1.saturation_duty(result, 10.0) == [0.5, 0.0, 0.25]
+
+
+def test_box_held_from_is_the_start_of_the_final_stretch_inside_the_box():
+    t_s = np.array([0.0, 10.0, 20.0, 30.0, 40.0])
+    euler = np.array([[30, 0, 0], [0, 5, 0], [0, 25, 0], [1, -19, 19], [0, 0, -20.0]])
+    result = SimpleNamespace(histories={"t_s": t_s, "euler_BO_deg": euler})
+    assert table1.box_held_from(result) == 30.0
+    euler[-1, 2] = -20.5
+    assert table1.box_held_from(result) is None
 
 
 def test_random_tumbles_are_seeded_uniform_and_keep_the_default_rate():

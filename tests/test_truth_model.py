@@ -83,7 +83,9 @@ def test_kernel_tick_equals_the_numpy_rk4_reference_with_a_held_torque():
     status = K.tick(work, 1, 0.0, 0.0, 0.0, 0.004, env.table, draws, p, rows, 0, applied)
     assert status == K.OK
     reference = rk4_step(x0, 0.1, (0.0, 0.0, 0.0), 0.004, CHEN2009_SPACECRAFT.inertia)
-    np.testing.assert_allclose(work[:8], reference, rtol=0, atol=1e-15)
+    # numba (LLVM) and NumPy may order the RK4 sums differently: a few ulps of the state.
+    ulps = 8 * np.finfo(float).eps * np.abs(reference).max()
+    np.testing.assert_allclose(work[:8], reference, rtol=0, atol=ulps)
 
 
 def test_kernel_dcm_and_quaternion_conversions_match_the_convention_module():
@@ -94,7 +96,8 @@ def test_kernel_dcm_and_quaternion_conversions_match_the_convention_module():
         q *= np.sign(q[0])
         C = np.empty((3, 3))
         K.dcm_BN(q, C)
-        np.testing.assert_allclose(C, dcm_from_quaternion(q), rtol=0, atol=1e-15)
+        # entries of |C| ≤ 1, sums of three products: a few ulps of 1, on any compiler
+        np.testing.assert_allclose(C, dcm_from_quaternion(q), rtol=0, atol=8 * np.finfo(float).eps)
         back = np.empty(4)
         K.quaternion_from_dcm(C, back)
         np.testing.assert_allclose(back, q, rtol=0, atol=1e-14)
@@ -183,9 +186,11 @@ def test_bdot_detumbles_to_about_twice_the_orbit_rate():
     # Stickler & Alfriend (1974) / Avanzini & Giulietti (2012): with B-dot alone a body in a
     # near-polar orbit settles to a spin of about 2n, following the field line that turns at
     # twice the orbit rate.  Case: the paper's altitude, i = 87°, tilted dipole field, no wheel,
-    # no disturbances, from a 4°/s tumble, 3 orbits (k = 5e6 A m² s/T settles within one);
-    # tolerance ±25 % on the mean of the last orbit (the rate oscillates about 2n along the
-    # orbit; magrobust gives 1.88 n).
+    # no disturbances, from a 4°/s tumble, 3 orbits (k = 5e6 A m² s/T settles within one).
+    # The 2n is the rate at which the field direction turns in inertial space; it is measured
+    # here from the run's own field samples (B_N = C_NB B_B), where its orbit mean must be 2n
+    # to 1 % (measured 2.00 n); the body follows it from below (B-dot damps the rate relative
+    # to the field), the mean of the last orbit within 10 % (measured 1.88 n).
     scenario = Scenario(
         orbit=dict(CIRCULAR, i_deg=87.0),
         duration_s=3 * ORBIT_PERIOD_S,
@@ -199,7 +204,12 @@ def test_bdot_detumbles_to_about_twice_the_orbit_rate():
     rate = np.linalg.norm(result.omega_BN_B_rad_s, axis=1)
     last = result.t_s >= result.t_s[-1] - ORBIT_PERIOD_S
     assert rate[0] > 30 * N_RAD_S
-    assert np.mean(rate[last]) == pytest.approx(2 * N_RAD_S, rel=0.25)
+    C_BN = np.array([dcm_from_quaternion(q) for q in result.q_BN])
+    B_N = np.einsum("kji,kj->ki", C_BN, result.B_B_T)
+    b = B_N / np.linalg.norm(B_N, axis=1, keepdims=True)
+    field_rate = np.linalg.norm(np.cross(b, np.gradient(b, result.t_s, axis=0)), axis=1)
+    assert np.mean(field_rate[last]) == pytest.approx(2 * N_RAD_S, rel=0.01)
+    assert 0.9 * np.mean(field_rate[last]) <= np.mean(rate[last]) <= np.mean(field_rate[last])
 
 
 def test_magnetorquers_saturate_share_time_and_torque_perpendicular_to_b():
@@ -366,19 +376,26 @@ def test_bad_input_is_explained(build, message):
 
 
 def test_integrator_substeps_converge_at_fourth_order():
-    # RK4 with the integrator step dividing the control period: halving the step divides the
-    # error of a torque-driven tumble by about 16 (order 4; the environment is interpolated
-    # linearly between 1 s rows, smooth enough not to spoil the order at these steps).
+    # RK4 with the integrator step dividing the control period: the observed order
+    # log2(e(h)/e(h/2)) is 4.  The order is only measurable where truncation error dominates
+    # round-off, so the body tumbles fast (about 1 rad/s: errors ~ (ω h)⁴) and both errors are
+    # asserted to lie far above round-off (~1e-15 here) before their ratio is used.  The
+    # reference run at h/32 has an error (1/32)⁴ ≈ 1e-6 times e(h), negligible.  The
+    # environment is interpolated linearly between 1 s rows, whose kinks fall on step
+    # boundaries, so it does not spoil the order.
+    initial = InitialState(q_BO=(1.0, 0.0, 0.0, 0.0), omega_BO_B_rad_s=(0.6, -0.8, 0.4))
+
     def final(step):
         scenario = chen2009_storm_scenario(
-            duration_s=200.0, integrator_step_s=step, sensors=SensorNoise(0, 0, 0)
+            duration_s=20.0, integrator_step_s=step, sensors=SensorNoise(0, 0, 0), initial=initial
         )
         return simulate(scenario, ConstantDipole([5.0, -5.0, 5.0])).omega_BN_B_rad_s[-1]
 
-    reference = final(0.0125)
+    reference = final(0.1 / 32)
     e1 = np.linalg.norm(final(0.1) - reference)
     e2 = np.linalg.norm(final(0.05) - reference)
-    assert 12 < e1 / e2 < 20
+    assert e1 > e2 > 1e-10  # truncation error ≫ round-off (measured 4.2e-8 and 2.6e-9)
+    assert np.log2(e1 / e2) == pytest.approx(4.0, abs=0.3)
 
 
 def test_a_grid_from_samples_reproduces_the_prepared_grid_run():

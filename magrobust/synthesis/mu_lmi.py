@@ -53,6 +53,15 @@ def _svec_embedded(H):
     return R[..., rows, cols] * weight
 
 
+# A (D, G) certificate counts only when two computations of its β agree to this relative
+# accuracy (or to _CERTIFICATE_ATOL of the normalized start bound 1): the generalized
+# eigenvalue of (L, Dw) and the eigenvalue of R⁻ᴴ L R⁻¹ assembled from factors (Dw = Rᴴ R).
+# On badly scaled data the D and G terms can cancel to a β² far below their size, and the two
+# then differ by factors (2.4 in a case of issue 13 B.5): the bound would be rounding noise.
+_CERTIFICATE_RTOL = 1e-6
+_CERTIFICATE_ATOL = 1e-9
+
+
 class LmiUpperBound:
     """The D-G LMI bound of one block structure, solved with Clarabel.
 
@@ -143,9 +152,24 @@ class LmiUpperBound:
         self._settings.tol_ktratio = 1e-5
         self._settings.max_threads = 1
         self._settings.presolve_enable = False
+        # Retry settings for an SDP the first settings cannot solve (badly scaled data): looser
+        # tolerances and more equilibration; the bound stays exact, it is recomputed from (D, G).
+        self._retry = clarabel.DefaultSettings()
+        for name in ("verbose", "max_threads", "presolve_enable"):
+            setattr(self._retry, name, getattr(self._settings, name))
+        self._retry.tol_gap_rel = 1e-4
+        self._retry.tol_gap_abs = 1e-5
+        self._retry.tol_feas = 1e-5
+        self._retry.tol_ktratio = 1e-3
+        self._retry.equilibrate_max_iter = 50
+        self._retry.max_iter = 400
 
     def _solve_sdp(self, Mn, Lm, beta, ref_svec):
-        """One SDP at β (min t with the LMI ⪯ t·D_ref); returns the variable vector or None."""
+        """One SDP at β (min t with the LMI ⪯ t·D_ref); returns the variable vector or None.
+
+        Retried with looser settings when Clarabel does not converge; the last finite iterate
+        is returned even then, since only the β that its (D, G) certifies exactly is used.
+        """
         import scipy.sparse
 
         L_svec = Lm - beta**2 * self._dw_svec  # (n_var-1, len)
@@ -156,13 +180,17 @@ class LmiUpperBound:
         q = np.zeros(self.n_var)
         q[-1] = 1.0
         P = scipy.sparse.csc_matrix((self.n_var, self.n_var))
-        solver = self._clarabel.DefaultSolver(
-            P, q, scipy.sparse.csc_matrix(A), b, cones, self._settings
-        )
-        sol = solver.solve()
-        if str(sol.status) not in ("Solved", "AlmostSolved"):
-            return None
-        return np.asarray(sol.x)
+        A = scipy.sparse.csc_matrix(A)
+        last = None
+        for settings in (self._settings, self._retry):
+            sol = self._clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
+            x = np.asarray(sol.x)
+            if str(sol.status) in ("Solved", "AlmostSolved"):
+                return x
+            if x.size == self.n_var and np.all(np.isfinite(x)):
+                last = x
+        # An unconverged iterate still gives a valid bound: the caller certifies (D, G) exactly.
+        return last
 
     def scalings(self, x):
         """(Dz, Dw, G) from the variable vector."""
@@ -174,14 +202,34 @@ class LmiUpperBound:
         )
 
     def certified_beta(self, M, Dz, Dw, G):
-        """Smallest β with M^H Dz M + j(M^H G - G^H M) ⪯ β² Dw (inf when Dw is singular)."""
+        """Smallest β with M^H Dz M + j(M^H G - G^H M) ⪯ β² Dw, or inf.
+
+        inf when Dw is singular or when two computations of β disagree (see
+        ``_CERTIFICATE_RTOL``); otherwise the larger of the two.  M is normalized so that the
+        start bound is 1 (see :meth:`solve`), which sets the absolute tolerance.
+        """
+        Dz = 0.5 * (Dz + Dz.conj().T)
+        Dw = 0.5 * (Dw + Dw.conj().T)
         L = M.conj().T @ Dz @ M + 1j * (M.conj().T @ G - G.conj().T @ M)
         L = 0.5 * (L + L.conj().T)
         try:
-            lam = scipy.linalg.eigh(L, 0.5 * (Dw + Dw.conj().T), eigvals_only=True)[-1]
+            generalized = scipy.linalg.eigh(L, Dw, eigvals_only=True)[-1]
+            R = np.linalg.cholesky(Dw).conj().T  # Dw = Rᴴ R
+            w, U = np.linalg.eigh(Dz)
         except (np.linalg.LinAlgError, ValueError):
             return np.inf
-        return float(np.sqrt(max(lam, 0.0)))
+        Sz = (U * np.sqrt(np.maximum(w, 0.0))) @ U.conj().T
+        Y = scipy.linalg.solve_triangular(R, (Sz @ M).T, trans="T").T  # Dz^½ M R⁻¹
+        H = scipy.linalg.solve_triangular(R, M.conj().T @ G, trans="C")  # R⁻ᴴ Mᴴ G
+        H = scipy.linalg.solve_triangular(R, H.conj().T, trans="C").conj().T  # … R⁻¹
+        T = Y.conj().T @ Y + 1j * (H - H.conj().T)
+        factored = np.linalg.eigvalsh(0.5 * (T + T.conj().T))[-1]
+        betas = np.sqrt(np.maximum([generalized, factored], 0.0))
+        if not np.all(np.isfinite(betas)):
+            return np.inf
+        if betas.max() - betas.min() > _CERTIFICATE_RTOL * betas.max() + _CERTIFICATE_ATOL:
+            return np.inf
+        return float(betas.max())
 
     def solve(self, M, beta_start, beta_floor=0.0, tol=1e-4, dw_start=None, max_iter=12):
         """Minimize the certified β from ``beta_start`` (a known upper bound) downwards.

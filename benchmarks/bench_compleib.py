@@ -7,10 +7,10 @@ Run:  PYTHONPATH=. python benchmarks/bench_compleib.py [--data FILE] [--names AC
 ``tests/data/compleib/compleib_v1.1_nx60.json`` (111 plants, nx ≤ 60).  For each plant it
 prints: states, magrobust's γ (the verified closed-loop norm), its proved lower bound, the
 reference γ (with ``--python-control``: python-control 0.10 ``hinfsyn``, SLICOT SB10AD,
-regular plants only, its closed loop's norm recomputed; SB10AD starts at γ = 1e100 and has
-run for over 20 minutes on one plant here, hence off by default), the LMI optimum (projected Gahinet–Apkarian LMIs, Clarabel,
-an optimizer output) where it is solved, the ratio of our γ to the best reference,
-wall time of magrobust's hinfsyn and status.
+regular plants only, its closed loop's norm recomputed; SB10AD starts at γ = 1e100, and a
+run with it stalled for 20 minutes after AC5, hence off by default), the LMI optimum
+(projected Gahinet–Apkarian LMIs, Clarabel, an optimizer output) where it is solved, the
+ratio of our γ to the best reference, wall time of magrobust's hinfsyn and status.
 """
 
 from __future__ import annotations

@@ -237,3 +237,30 @@ def test_discrete_plant_is_refused():
     P = ct.ss(0.5, [[1, 1]], [[1], [1]], [[0, 1], [1, 0]], 0.1)
     with pytest.raises(InvalidInputError, match="continuous-time"):
         hinfsyn(P, 1, 1)
+
+
+def noise_free_measurement_plant():
+    """x' = −x + w_Δ + w_d + u; z = [0.2u; x + 0.1u]; y = x: D21 = 0 (issue 13, D)."""
+    return ct.ss(
+        [[-1.0]], [[1.0, 1.0, 1.0]], [[0.0], [1.0], [1.0]], [[0, 0, 0.2], [0, 0, 0.1], [0, 0, 0]]
+    )
+
+
+def test_d21_zero_is_solved_by_regularization():
+    # D21 = 0 used to end in "SolverError: the H∞ LMI … Clarabel failed" inside musyn.
+    P = noise_free_measurement_plant()
+    result = hinfsyn(P, 1, 1)
+    assert not result.assumptions.d21_full_row_rank
+    assert result.method == "regularized"
+    assert is_stable(result.closed_loop)
+    assert result.gamma == pytest.approx(hinfnorm(P.lft(result.K, nu=1, ny=1)).value, rel=1e-9)
+    assert result.gamma_bounds[0] <= result.gamma
+
+
+@pytest.mark.slow
+def test_d21_zero_runs_through_musyn():
+    from magrobust import musyn
+
+    result = musyn(noise_free_measurement_plant(), 1, 1, [[1, 1], [1, 1]], max_iter=2)
+    assert np.isfinite(result.mu_peak)
+    assert result.mu_lower_peak <= result.mu_peak * (1 + 1e-6)

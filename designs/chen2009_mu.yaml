@@ -26,20 +26,18 @@ assumptions:
       356 are the paper's, and above 0.1 rad/s the weight changes by less than 1.5 %. Why: in
       the assumed Fig. 1 the uncontrolled weighted attitude error at DC, W2(0) G(0) W0, is
       0.048 with the printed W2, far below the μ level, so D-K is free to cancel the
-      transform's stiffness: its K(s) has DC gain +16.7, and in flight (where b0 μ acts at
-      gain 1, twice the design's nominal Wact = 0.5) b0 K(0) cancels 89 % of a0, the loop's
-      slowest pole moves from -0.022 to -0.00065 rad/s (design units) and the storm run ends
-      with the pitch angle 52° off (examples/recipes/chen2009_mu_paper_weights.yaml). With
-      W2(0) = 50 that error is 0.80, comparable to μ: measured, μ stays below 1 (about 0.94;
-      W2(0) = 66.7 loses μ < 1), K(0) is about +3.9, b0 K(0) = 0.21 a0, the slowest flight
-      pole -0.012 (printed K(z): -0.016), and the storm run (seed 2009) ends with all three
+      transform's stiffness: in flight (where b0 μ acts at gain 1, twice the design's
+      nominal Wact = 0.5) b0 K(0) cancels 69 % of a0 (89 % with D-K's first iterate) and the
+      storm run ends with the pitch angle still creeping, 14.8° off (52°)
+      (examples/recipes/chen2009_mu_paper_weights.yaml). With W2(0) = 50 that error is
+      0.80, comparable to μ: measured, μ stays below 1 (about 0.94; W2(0) = 66.7 loses
+      μ < 1), K(0) is about +2.8, b0 K(0) = 0.15 a0, the slowest flight pole -0.015 rad/s in
+      design units (printed K(z): -0.016), and the storm run (seed 2009) ends with all three
       angles inside ±20° and stays there (python examples/chen2009_table1.py --own-mu).
       The default tumble starts acquisition with the pitch axis 158° from its target, a
-      marginal case for every feedback-linearizing law here: W2(0) from 33 to 50 recovers
-      it, 54 and 58 do not (nor does the quasi-PD, K = 0); 50 is chosen for the stiffness it
-      keeps, not for this tumble. From eight random tumbles the choice recovers seven
-      (printed K(z): six) and is faster with less energy than the printed K(z) in all six
-      where both recover (README.md).
+      marginal case for every feedback-linearizing law here (with D-K's first iterate
+      W2(0) from 33 to 50 recovered it, 54 and 58 did not, nor does the quasi-PD, K = 0);
+      50 is chosen for the stiffness it keeps, not for this tumble (README.md).
   - key: plant.a0
     reason: >-
       Transform (31) coefficients are not printed. a0 and a1 put the poles of G(s) at -5 and
@@ -56,7 +54,7 @@ assumptions:
       changes the quasi-PD loop by at most about 20 % (in the storm survey, 8 tumbles and 5
       bandwidths, the printed K(z) recovers within 13 % of the quasi-PD's time in all 31
       runs where both recover; Table I has mu 30 % faster). This design's K (W2 below)
-      has a loop gain of at most about 0.21 in flight.
+      has a loop gain of at most about 0.15 in flight.
   - key: validation.scenarios[0].orbit.epoch
     reason: The paper says "IGRF 2005" but gives no date; the start of 2005 is taken.
   - key: validation.scenarios[0].initial.euler_BO_deg

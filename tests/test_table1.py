@@ -147,7 +147,7 @@ def test_own_mu_rows_fly_magrobusts_synthesized_controllers_beside_the_papers_mu
     # (examples/recipes/chen2009_mu_paper_weights.yaml) in place of the printed K(z).
     K = table1.magrobust_mu_controller()
     printed = table1.scaled_mu_design()["K"]
-    assert (K.nstates, K.dt) == (5, 0.1)
+    assert K.nstates >= 5 and K.dt == 0.1  # the generalized plant's 5 states at least
     # DC gain of the printed K(s) (Chen et al. 2009, §V.A): −7.9542·5·0.4·0.02247·9.971e−4 /
     # (4.989·0.577·0.3081·0.1·0.02001) = −0.2008, kept by the scaling and the zoh.
     assert float(np.real(printed(1.0))) == pytest.approx(-0.2008, rel=1e-3)

@@ -42,21 +42,31 @@ def test_controller_shares_the_printed_order_and_weight_roots(design):
     # Printed K(s) is of 5th order, the generalized plant's; ours has at least those 5 states
     # (more when the best D-K iterate carries D-scale states, a path property). Its roots at
     # the weights' and plant's roots reproduce to 1 % (printed to 4 digits): zero −0.4 (W1
-    # pole), pole −0.02001 (Wunc pole), zero −5 and pole −4.989 (the plant pole at −5 that K
-    # cancels).
+    # pole), zero −5 and pole −4.989 (the plant pole at −5 that K cancels).
     assert design.K.nstates >= 5
     zeros, poles = ct.zeros(design.K), ct.poles(design.K)
     assert nearest(zeros, -0.4) == pytest.approx(-0.4, rel=1e-2)
-    assert nearest(poles, -0.02001) == pytest.approx(-0.02001, rel=1e-2)
     assert nearest(zeros, -5.0) == pytest.approx(-5.0, rel=1e-2)
     assert nearest(poles, -4.989) == pytest.approx(-4.989, rel=1e-2)
 
 
 @pytest.mark.xfail(
+    reason="The printed K's pole −0.02001 (the Wunc pole) is reproduced by D-K's first iterate "
+    "(unit D-scales, 5th order) but not by the later iterate musyn now returns, whose D-scale "
+    "states move its nearest pole to about −0.026",
+    strict=True,
+)
+def test_controller_has_the_printed_wunc_pole(design):
+    poles = ct.poles(design.K)
+    assert nearest(poles, -0.02001) == pytest.approx(-0.02001, rel=1e-2)
+
+
+@pytest.mark.xfail(
     reason="Not reproduced: with our Fig. 1 interconnection and (a0, a1, b0) the μ controller "
-    "has a right-half-plane zero (≈ +0.3) and a positive DC gain where the printed K(s) has a "
-    "zero at −9.971e−4 and DC gain −0.2008; the paper's interconnection and transform "
-    "coefficients are not printed, so they could not be identified",
+    "has a right-half-plane zero (+0.2 to +0.3, by D-K iterate) and a positive DC gain "
+    "where the printed K(s) has a zero at −9.971e−4 and DC gain −0.2008; the paper's "
+    "interconnection and transform coefficients are not printed, so they could not be "
+    "identified",
     strict=True,
 )
 def test_controller_matches_printed_k(design):

@@ -116,7 +116,9 @@ def close(r: Realization, K, L, P, Q) -> Realization:
 def permute(r: Realization, in_order, out_order) -> Realization:
     """Reorder inputs and outputs (index arrays give the old index of each new position)."""
     in_order, out_order = np.asarray(in_order, int), np.asarray(out_order, int)
-    return Realization(r.A, r.B[:, in_order], r.C[out_order], r.D[np.ix_(out_order, in_order)], r.dt)
+    return Realization(
+        r.A, r.B[:, in_order], r.C[out_order], r.D[np.ix_(out_order, in_order)], r.dt
+    )
 
 
 def invert_channel(r: Realization, n_top_in: int, n_top_out: int) -> Realization:

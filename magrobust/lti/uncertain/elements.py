@@ -32,7 +32,7 @@ def _finite(name: str, what: str, value) -> float:
     return number
 
 
-def ureal(name, nominal, *, percent=None, plusminus=None, range=None) -> UncertainSystem:  # noqa: A002
+def ureal(name, nominal, *, percent=None, plusminus=None, range=None) -> UncertainSystem:
     """An uncertain real parameter (MATLAB ``ureal``).
 
     Parameters
@@ -60,8 +60,11 @@ def ureal(name, nominal, *, percent=None, plusminus=None, range=None) -> Uncerta
     """
     name = _check_name(name)
     nominal = _finite(name, "nominal", nominal)
-    given = [k for k, v in (("percent", percent), ("plusminus", plusminus), ("range", range))
-             if v is not None]
+    given = [
+        k
+        for k, v in (("percent", percent), ("plusminus", plusminus), ("range", range))
+        if v is not None
+    ]
     if len(given) != 1:
         raise InvalidInputError(
             f"ureal {name!r}: give exactly one of percent, plusminus or range, got "

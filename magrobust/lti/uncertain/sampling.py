@@ -88,8 +88,10 @@ def close_normalized(usys, values: dict) -> UncertainSystem:
 
 def _normalize(block, value):
     if block.kind == "ultidyn":
-        return value * (1.0 / block.bound) if isinstance(value, control.LTI) else (
-            np.asarray(value, dtype=float) / block.bound
+        return (
+            value * (1.0 / block.bound)
+            if isinstance(value, control.LTI)
+            else (np.asarray(value, dtype=float) / block.bound)
         )
     if np.ndim(value) != 0 or isinstance(value, control.LTI):
         raise InvalidInputError(f"value of {block.kind} {block.name!r} must be a number")

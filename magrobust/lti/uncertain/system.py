@@ -134,8 +134,10 @@ class UncertainSystem:
 
     def __pow__(self, exponent: int):
         if not isinstance(exponent, int | np.integer) or exponent < 0:
-            raise InvalidInputError(f"an uncertain system's power must be an integer ≥ 0 "
-                                    f"(use 1/x for inverses), got {exponent!r}")
+            raise InvalidInputError(
+                f"an uncertain system's power must be an integer ≥ 0 "
+                f"(use 1/x for inverses), got {exponent!r}"
+            )
         result = as_uncertain(np.eye(self.ninputs))
         for _ in range(int(exponent)):
             result = series(result, self)

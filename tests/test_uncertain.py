@@ -254,3 +254,11 @@ def test_mussv_on_lftdata_with_a_real_block_bounds_in_order():
     M11 = np.asarray(data.M(1j * 0.8))[:n_z, :n_w]
     bounds = mussv(M11, data.blocks)
     assert 0 <= bounds.lower <= bounds.upper * (1 + 1e-9)
+
+
+def test_numbers_and_arrays_combine_as_gains():
+    k = ureal("k", 2.0, plusminus=0.5)
+    column = np.array([[2.0], [3.0]]) * k  # a numpy gain defers to the uncertain system
+    assert column.nominal.D.tolist() == [[4.0], [6.0]]
+    assert usubs(column, {"k": 2.5}).D.tolist() == [[5.0], [7.5]]
+    assert usubs(3.0 - k / 4, {"k": 1.5}).D[0, 0] == pytest.approx(3.0 - 1.5 / 4, rel=1e-12)

@@ -19,8 +19,11 @@ How repetitions are minimized
    is exact, so this removes every repetition that a rank test can see.  Full ultidyn blocks
    are not reduced; an ultidyn used twice stays two independent full blocks (conservative).
 
-For ``k/(m1 m2 s^4 + k (m1 + m2) s^2)`` (parsed from text or built by arithmetic) the result
-has k twice, m1 twice and m2 twice (6 real Δ channels); see ``tests/test_uncertain.py``.
+For ``k/(m1 m2 s^4 + k (m1 + m2) s^2)`` the construction gives 6 occurrences (k in the
+numerator and in the s^2 coefficient, m1 and m2 in the s^4 and s^2 coefficients).  Parsed
+from text, the reduction leaves 5 real Δ channels (k twice, m1 twice, m2 once); built by the
+arithmetic ``k p^4 / (m1 m2 + k (m1 + m2) p^2)`` with ``p = 1/s`` it leaves all 6 (k, m1, m2
+twice each).  ``tests/test_uncertain.py`` checks both against the formula.
 """
 
 from __future__ import annotations

@@ -54,7 +54,7 @@ class UncertainSystem:
     occurrences: tuple[Occurrence, ...]
     blocks: dict
 
-    __array_priority__ = 100  # numpy arrays defer to our operators
+    __array_ufunc__ = None  # numpy arrays defer to our operators (arr * usys -> __rmul__)
 
     @classmethod
     def from_block(cls, block: Block) -> UncertainSystem:

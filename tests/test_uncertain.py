@@ -262,3 +262,20 @@ def test_numbers_and_arrays_combine_as_gains():
     assert column.nominal.D.tolist() == [[4.0], [6.0]]
     assert usubs(column, {"k": 2.5}).D.tolist() == [[5.0], [7.5]]
     assert usubs(3.0 - k / 4, {"k": 1.5}).D[0, 0] == pytest.approx(3.0 - 1.5 / 4, rel=1e-12)
+
+
+def test_lftdata_reduction_preserves_the_model_on_a_cascade():
+    # three parameters entering three times each, in feedback and in series
+    model = None
+    for i in range(3):
+        p = ureal(f"p{i}", 1.0 + i / 2, percent=25)
+        section = p * INTEGRATOR / (1 + p * INTEGRATOR * (0.5 + i)) * (1 + 0.1 * p)
+        model = section if model is None else section * model
+    assert len(model.occurrences) == 9
+    data = lftdata(model)
+    assert sum(data.repetitions) <= 9
+    rng = np.random.default_rng(5)
+    for _ in range(4):
+        deltas = {name: rng.uniform(-1, 1) for name in model.blocks}
+        physical = {name: model.blocks[name].physical(d) for name, d in deltas.items()}
+        _assert_close(_response(data.close(deltas)), _response(usubs(model, physical)))

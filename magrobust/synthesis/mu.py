@@ -114,8 +114,8 @@ class MuBounds:
 
 # Osborne balancing to this change of log d per sweep: the balanced matrices of M and of a
 # commuting rescaling D M D⁻¹ then agree to about this relative accuracy.
-_BALANCE_TOL = 1e-10
-_BALANCE_SWEEPS = 500
+_BALANCE_TOL = 1e-8
+_BALANCE_SWEEPS = 200
 
 
 def mussv(M, blocks, *, tol=1e-4, method="auto", seed=0) -> MuBounds:
@@ -240,7 +240,7 @@ def _lmi_bounds(stack, structure: BlockStructure, base, tol):
             more = [_project_real(structure, base.delta[k], True)]
             if lower[k] == 0:
                 more += [_random_real_start(structure, base.delta[k], rng) for _ in range(3)]
-            more += screened_starts(stack[k], structure, base.delta[k], rng)
+            more += screened_starts(stack[k], structure, base.delta[k], rng, lower[k])
             lo, de = mixed_local_search(stack[k], structure, more, max_starts=len(more))
             if lo > lower[k]:
                 lower[k], delta[k] = lo, de
@@ -276,8 +276,12 @@ def _mixed_lower(stack, structure: BlockStructure, complex_delta):
         starts.append(_project_real(structure, complex_delta[k], False))
         starts.append(_project_real(structure, complex_delta[k], True))
         starts += [_random_real_start(structure, complex_delta[k], rng) for _ in range(2)]
-        starts += screened_starts(stack[k], structure, complex_delta[k], rng)
-        lower[k], delta[k] = mixed_local_search(stack[k], structure, starts, len(starts))
+        lower[k], delta[k] = mixed_local_search(stack[k], structure, starts)
+        more = screened_starts(stack[k], structure, complex_delta[k], rng, lower[k])
+        if more:
+            lo, de = mixed_local_search(stack[k], structure, more, len(more))
+            if lo > lower[k]:
+                lower[k], delta[k] = lo, de
         if lower[k] > 0:
             previous = delta[k]
     return lower, delta

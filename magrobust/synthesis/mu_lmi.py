@@ -219,9 +219,9 @@ class LmiUpperBound:
         except (np.linalg.LinAlgError, ValueError):
             return np.inf
         Sz = (U * np.sqrt(np.maximum(w, 0.0))) @ U.conj().T
-        Y = scipy.linalg.solve_triangular(R, (Sz @ M).T, trans="T").T  # Dz^½ M R⁻¹
-        H = scipy.linalg.solve_triangular(R, M.conj().T @ G, trans="C")  # R⁻ᴴ Mᴴ G
-        H = scipy.linalg.solve_triangular(R, H.conj().T, trans="C").conj().T  # … R⁻¹
+        R_inv = np.linalg.inv(R)  # small and triangular: explicit inverse is cheapest
+        Y = Sz @ M @ R_inv  # Dz^½ M R⁻¹
+        H = R_inv.conj().T @ (M.conj().T @ G) @ R_inv  # R⁻ᴴ Mᴴ G R⁻¹
         T = Y.conj().T @ Y + 1j * (H - H.conj().T)
         factored = np.linalg.eigvalsh(0.5 * (T + T.conj().T))[-1]
         betas = np.sqrt(np.maximum([generalized, factored], 0.0))

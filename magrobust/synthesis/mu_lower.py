@@ -175,15 +175,17 @@ class _MixedParam:
         return sum(ci * E for ci, (_, E) in zip(c, self.parts, strict=True))
 
 
-def screened_starts(M, structure: BlockStructure, delta_unit, rng, samples=256, keep=3):
+def screened_starts(M, structure: BlockStructure, delta_unit, rng, floor=0.0, samples=256, keep=3):
     """Structured starts Δ0 for :func:`mixed_local_search` with a real eigenvalue 1 of M Δ0.
 
     With complex M and real blocks, the destabilizing Δ are isolated points that a local
     search finds only from nearby.  Δ(p) is sampled on the boundary of the unit box (real
     coefficients uniform in [−1, 1], complex ones of modulus 1 with a uniform phase, full
     blocks along ``delta_unit``'s rank-one directions); each sample is scored by the largest
-    |λ| among the eigenvalues of M Δ(p) within 5 % of the real axis, and the ``keep`` best are
-    returned scaled by 1/Re λ (a real factor, so real blocks stay real).
+    |λ| among the eigenvalues of M Δ(p) within 5 % of the real axis (Δ(p)/Re λ then nearly
+    destabilizes with size ≤ 1/|Re λ|), and the ``keep`` best whose |Re λ| exceeds ``floor``
+    (the lower bound already found) are returned scaled by 1/Re λ (a real factor, so real
+    blocks stay real).
 
     Parameters
     ----------
@@ -208,7 +210,8 @@ def screened_starts(M, structure: BlockStructure, delta_unit, rng, samples=256, 
     best_eig = np.argmax(score, axis=1)
     best = score[np.arange(samples), best_eig]
     order = np.argsort(-best)[:keep]
-    return [deltas[s] / lam[s, best_eig[s]].real for s in order if best[s] > 0]
+    top = lam[order, best_eig[order]].real
+    return [deltas[s] / t for s, t in zip(order, top, strict=True) if abs(t) > floor]
 
 
 def mixed_local_search(M, structure: BlockStructure, starts, max_starts=6):

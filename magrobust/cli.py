@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
+import signal
 import sys
+import tempfile
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -26,9 +30,27 @@ class _UsageError(Exception):
     pass
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that ``finally`` blocks remove staging folders."""
+
+
+def _raise_terminated(signum, frame):
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the cleanup
+    raise _Terminated
+
+
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line instead of usage + message
         raise _UsageError(f"{message} (see '{self.prog} --help')")
+
+
+_FORCE_HELP = (
+    "write into an --out folder that holds files magrobust did not write; they are kept, "
+    "only magrobust's own files (its manifest) are replaced"
+)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -47,6 +69,7 @@ def _parser() -> argparse.ArgumentParser:
     design.add_argument("--out", type=Path, help="report folder (default reports/NAME)")
     design.add_argument("--quick", action="store_true", help="shortened simulations, fewer D-K")
     design.add_argument("--no-progress", action="store_true", help="no progress display")
+    design.add_argument("--force", action="store_true", help=_FORCE_HELP)
 
     check = commands.add_parser("check", help="CI gate on recipes or report folders")
     check.add_argument(
@@ -69,6 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--quick", action="store_true")
     simulate.add_argument("--out", type=Path, help="write the report folder here")
     simulate.add_argument("--no-progress", action="store_true")
+    simulate.add_argument("--force", action="store_true", help=_FORCE_HELP)
 
     report = commands.add_parser("report", help="re-render report.html/.pdf of a report folder")
     report.add_argument("folder", type=Path, metavar="DIR")
@@ -92,6 +116,15 @@ def main(argv=None) -> int:
         return EXIT_BAD_INPUT
     except SystemExit as exit_:  # --help
         return int(exit_.code or 0)
+    previous_sigterm = signal.signal(signal.SIGTERM, _raise_terminated) if _main_thread() else None
+    try:
+        return _run(args, traceback)
+    finally:
+        if previous_sigterm is not None:
+            signal.signal(signal.SIGTERM, previous_sigterm)
+
+
+def _run(args, traceback: bool) -> int:
     handler = {
         "design": _design,
         "check": _check,
@@ -114,7 +147,10 @@ def main(argv=None) -> int:
         return EXIT_FAILED
     except KeyboardInterrupt:
         _error("interrupted")
-        return 130
+        return EXIT_INTERRUPTED
+    except _Terminated:
+        _error("terminated")
+        return EXIT_TERMINATED
     except Exception as error:  # a bug: still one line, the traceback on request
         if traceback:
             raise
@@ -125,38 +161,59 @@ def main(argv=None) -> int:
 # -- design / simulate / report / schema -----------------------------------------------------
 
 
+def _main_thread() -> bool:
+    """True in the main thread (the only one where signal handlers can be set)."""
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
 def _design(args) -> int:
+    from magrobust.pipeline.output import check_out_dir
     from magrobust.pipeline.run import run_design
     from magrobust.recipes import load_recipe
 
     loaded = load_recipe(args.recipe)
     out = args.out or Path("reports") / loaded.recipe.name
-    run = run_design(loaded, quick=args.quick, out_dir=out, progress=not args.no_progress)
+    check_out_dir(out, force=args.force)  # before the design: a refusal costs nothing
+    run = run_design(
+        loaded, quick=args.quick, out_dir=out, progress=not args.no_progress, force=args.force
+    )
     _print_summary(run)
     print(f"report folder: {run.out_dir}")
-    return EXIT_OK
+    return EXIT_OK if run.gate.passed else EXIT_FAILED
 
 
 def _simulate(args) -> int:
+    from magrobust.pipeline.output import check_out_dir
     from magrobust.pipeline.run import run_design
     from magrobust.recipes import load_recipe
 
     loaded = load_recipe(args.recipe)
     if loaded.recipe.validation is None:
         raise InvalidInputError(f"{args.recipe}: validation: the recipe has no scenarios")
+    if args.out is not None:
+        check_out_dir(args.out, force=args.force)
     run = run_design(
-        loaded, quick=args.quick, out_dir=args.out, progress=not args.no_progress, simulate=True
+        loaded,
+        quick=args.quick,
+        out_dir=args.out,
+        progress=not args.no_progress,
+        simulate=True,
+        force=args.force,
     )
     _print_summary(run)
     return EXIT_OK
 
 
 def _report(args) -> int:
-    from magrobust.pipeline.output import load_design_run, render_report
+    from magrobust.pipeline.output import rerender_report
 
-    run = load_design_run(args.folder)
-    if not render_report(run, args.folder):
-        raise InvalidInputError("the report module is not available or report.formats is empty")
+    if not rerender_report(args.folder):
+        raise InvalidInputError(
+            f"{args.folder}: report.formats is empty in its recipe.yaml (or the report module "
+            "is not installed)"
+        )
     print(f"report written to {args.folder}")
     return EXIT_OK
 
@@ -220,7 +277,10 @@ def _check_one(path: Path, kind: str, quick: bool) -> _Verdict:
             gate = summary.get("gate")
             if not isinstance(gate, dict) or not isinstance(gate.get("passed"), bool):
                 raise InvalidInputError(f"{path}/summary.json: gate: missing or not a verdict")
-            name, passed = str(summary["name"]), gate["passed"]
+            from magrobust.pipeline.display import gate_passed
+
+            # a simulation that failed its criterion fails the gate, whatever "passed" says
+            name, passed = str(summary["name"]), gate_passed(summary)
             lines = tuple(str(reason) for reason in gate.get("reasons") or ())
         else:
             from magrobust.pipeline.gate import gate_needs_simulation
@@ -252,15 +312,16 @@ def _check_one(path: Path, kind: str, quick: bool) -> _Verdict:
 
 
 def _check(args) -> int:
+    if args.junit is not None:
+        _probe_junit(args.junit)  # before the checks: a bad --junit costs nothing
     verdicts = [_check_one(path, kind, args.quick) for path, kind in _expand(args.targets)]
     for verdict in verdicts:
         label = {"passed": "PASS", "failed": "FAIL", "error": "ERROR"}[verdict.status]
         details = "; ".join(verdict.lines)
         stream = sys.stdout if verdict.status == "passed" else sys.stderr
-        print(
-            f"{label} {verdict.name} ({verdict.target}){': ' if details else ''}{details}",
-            file=stream,
-        )
+        # an input error already starts with the file's path: do not print it twice
+        where = "" if details.startswith(f"{verdict.target}:") else f" ({verdict.target})"
+        print(f"{label} {verdict.name}{where}{': ' if details else ''}{details}", file=stream)
     if args.junit is not None:
         _write_junit(args.junit, verdicts)
     if any(v.status == "error" for v in verdicts):
@@ -297,60 +358,94 @@ def _write_junit(path: Path, verdicts) -> None:
             ET.SubElement(case, "system-out").text = text
     root = ET.Element("testsuites")
     root.append(suite)
+    for element in root.iter():
+        element.text = _xml_text(element.text)
+        for key, value in element.attrib.items():
+            element.set(key, _xml_text(value))
     ET.indent(root)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
+    data = ET.tostring(root, encoding="utf-8", xml_declaration=True)
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+        from magrobust.pipeline.output import process_umask
+
+        os.chmod(temporary, 0o666 & ~process_umask())  # mkstemp makes it private (0600)
+        os.replace(temporary, path)
+    except OSError as error:
+        raise InvalidInputError(
+            f"--junit {path}: cannot be written ({error.strerror or error})"
+        ) from None
+
+
+# Characters XML 1.0 does not allow (C0 controls but tab/newline/CR, surrogates, U+FFFE/F).
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _xml_text(text):
+    """``text`` with every character XML 1.0 forbids written as ``\\xNN`` / ``\\uNNNN``."""
+    if text is None:
+        return None
+    return _NOT_XML.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
+
+
+def _probe_junit(path: Path) -> None:
+    """Refuse a --junit path that names a folder or where no file can be created."""
+    if path.is_dir():
+        raise InvalidInputError(f"--junit {path}: is a folder; give the XML file's name")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, probe = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as error:
+        raise InvalidInputError(
+            f"--junit {path}: cannot be written ({error.strerror or error})"
+        ) from None
 
 
 # -- terminal tables ------------------------------------------------------------------------
 
 
-def _fmt(value, digits: int = 4) -> str:
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    if isinstance(value, list):
-        return "(" + ", ".join(_fmt(v, digits) for v in value) + ")"
-    return str(value)
+def _fmt(value, digits: int | None = None) -> str:
+    """A number as the report writes it (:func:`magrobust.pipeline.display.fmt`)."""
+    from magrobust.pipeline.display import DIGITS, fmt
+
+    return fmt(value, DIGITS if digits is None else digits)
 
 
-def _print_summary(run) -> None:
-    from rich.console import Console
-    from rich.table import Table
+def _summary_rows(summary: dict, timings_s: dict) -> list[tuple[str, str]]:
+    """The rows of the terminal summary: verdicts first, then the numbers (as the report)."""
+    from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
 
-    summary = run.summary
     synthesis = summary["synthesis"]
-    table = Table(title=f"{run.name}: {synthesis['method']}", show_header=False)
-    table.add_column("quantity")
-    table.add_column("value")
-    rows = [
-        ("γ", _fmt(synthesis["gamma"])),
-        (
-            "μ peak [lower, certified upper]",
-            f"[{_fmt(synthesis['mu_lower_peak'])}, {_fmt(synthesis['mu_peak'])}]",
-        ),
-        ("iterations", _fmt(synthesis["iterations"])),
-        ("controller order", _fmt(synthesis.get("controller_order"))),
-    ]
+    rows = headline_rows(summary)
+    rows += synthesis_rows(summary)
+    if synthesis.get("iterations") is not None:
+        rows.append(("iterations", _fmt(synthesis["iterations"])))
+    if synthesis.get("controller_order") is not None:
+        rows.append(("controller order", _fmt(synthesis["controller_order"])))
     discrete = summary["controller"]["discrete"]
     if discrete:
-        rows.append(("K(z)", f"Ts = {discrete['Ts']} s, {discrete['method']}"))
+        rows.append(("K(z)", f"Ts = {_fmt(discrete['Ts'])} s, {discrete['method']}"))
     if summary.get("discretization"):
         d = summary["discretization"]
-        rows.append(
-            (
-                "μ peak K(s) → K(z)",
-                f"{_fmt(d.get('mu_peak_continuous'))} → {_fmt(d.get('mu_peak_discrete'))}",
-            )
-        )
+        for key, label in (
+            ("hinf_norm", "closed-loop H∞ norm K(s) → K(z)"),
+            ("mu_peak", "μ peak on the grid K(s) → K(z)"),
+        ):
+            if d.get(f"{key}_continuous") is not None:
+                rows.append(
+                    (label, f"{_fmt(d[f'{key}_continuous'])} → {_fmt(d.get(f'{key}_discrete'))}")
+                )
     if summary.get("margins"):
         m = summary["margins"]
         rows.append(
             (
                 "gain / phase / disk margin",
-                f"{_fmt(m['gain_margin'])} / {_fmt(m['phase_margin_deg'])}° / "
-                f"{_fmt(m['disk_margin'])}",
+                f"{margin_text(m.get('gain_margin'), m.get('phase_crossover'))} / "
+                f"{margin_text(m.get('phase_margin_deg'), m.get('gain_crossover'), '°')} / "
+                f"{_fmt(m.get('disk_margin'))}",
             )
         )
     if summary.get("step_info"):
@@ -363,36 +458,99 @@ def _print_summary(run) -> None:
             )
         )
     for sim in summary["simulations"]:
+        recovery = sim.get("recovery_time_s")
         rows.append(
             (
-                f"sim {sim.get('scenario')} ({sim.get('controller')})",
-                f"recovery {_fmt(sim.get('recovery_time_s'))} s, energy {_fmt(sim.get('energy'))}",
+                f"actuators {sim.get('scenario')}, seed {sim.get('seed')}",
+                f"recovery {'not recovered' if recovery is None else _fmt(recovery) + ' s'}; "
+                f"energy to recovery {_fmt(sim.get('energy_to_recovery', sim.get('energy')))}, "
+                f"to the end {_fmt(sim.get('energy_total'))} A² m² s; saturation duty "
+                f"(x, y, z) {_fmt(sim.get('saturation_duty'), 3)}",
             )
         )
-    for key, seconds in run.timings_s.items():
+    for key, seconds in timings_s.items():
         rows.append((f"time: {key}", f"{seconds:.2f} s"))
-    gate = summary["gate"]
-    rows.append(("gate", "passed" if gate["passed"] else "FAILED: " + "; ".join(gate["reasons"])))
-    for row in rows:
-        table.add_row(*row)
+    return rows
+
+
+def _print_summary(run) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    summary = run.summary
+    title = escape(f"{run.name}: {summary['synthesis']['method']}")
+    table = Table(title=title, show_header=False)
+    table.add_column("quantity")
+    table.add_column("value", overflow="fold")
+    for label, text in _summary_rows(summary, run.timings_s):
+        table.add_row(escape(label), escape(text))  # "[seed 2009]" is text, not markup
     Console().print(table)
+
+
+_COMPARE_LEGEND = (
+    "t_rec: recovery time; J_rec / J_end: energy J of eq. (35) to recovery / to the end "
+    "(A² m² s); sat: saturation duty per torquer (x, y, z); attitude, rate: terminal errors "
+    "(roll, pitch, yaw in °; °/s); mission: the simulation's criterion; γ: unscaled H∞ norm; "
+    "μ: certified μ peak"
+)
+
+
+def _wrap_items(items, width: int, indent: str = "  ") -> list[str]:
+    """Items joined by three spaces, a new line where the next would pass ``width``.
+
+    An item never breaks inside a number: only an item longer than a line breaks, after one
+    of the ", " of its vector.
+    """
+    lines, line = [], indent
+    for item in items:
+        pieces = [item]
+        if len(indent) + len(item) > width and ", " in item:
+            parts = item.split(", ")
+            pieces = [part + ("," if k < len(parts) - 1 else "") for k, part in enumerate(parts)]
+        for piece in pieces:
+            gap = "" if line == indent else ("   " if piece is pieces[0] else " ")
+            if line != indent and len(line) + len(gap) + len(piece) > width:
+                lines.append(line)
+                line, gap = indent + ("" if piece is pieces[0] else "  "), ""
+            line += gap + piece
+    if line.strip():
+        lines.append(line)
+    return lines
+
+
+def _comparison_lines(rows, width: int) -> list[str]:
+    """The comparison as text blocks, one per row: readable at any width, in a pipe too."""
+    lines = []
+    for row in rows:
+        lines.append(f"{row.design} ({row.method}) · {row.scenario} · {row.controller}")
+        items = [
+            f"γ {row.gamma}",
+            f"μ {row.mu_peak}",
+            f"t_rec {row.recovery_time_s}" + (" s" if row.recovery_time_s[:1].isdigit() else ""),
+            f"J_rec {row.energy}",
+            f"J_end {row.energy_total}",
+            f"sat {row.saturation_duty}",
+            f"attitude {row.attitude_error_deg}°",
+            f"rate {row.rate_error_deg_s}°/s",
+            f"mission {row.mission}",
+            f"gate {row.gate}",
+        ]
+        lines += _wrap_items(items, width)
+    import textwrap
+
+    lines += ["", *textwrap.wrap(_COMPARE_LEGEND, width)]
+    return lines
 
 
 def _print_comparison(rows) -> None:
-    from dataclasses import fields
-
-    from rich.console import Console
-    from rich.table import Table
+    import shutil
 
     if not rows:
         return
-    names = [f.name for f in fields(rows[0])]
-    table = Table(title="magrobust compare")
-    for name in names:
-        table.add_column(name)
-    for row in rows:
-        table.add_row(*(str(getattr(row, name)) for name in names))
-    Console().print(table)
+    width = max(40, shutil.get_terminal_size(fallback=(80, 24)).columns)
+    print("magrobust compare")
+    print("\n".join(_comparison_lines(rows, width)))
 
 
 if __name__ == "__main__":

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from magrobust.errors import InvalidInputError
 from magrobust.lti.uncertain import _ssalg
 from magrobust.lti.uncertain.sampling import close_normalized
 from magrobust.lti.uncertain.system import Occurrence, UncertainSystem, as_uncertain
@@ -74,8 +75,6 @@ class LftData:
         """``Fu(M, Δ)`` at normalized values ``{name: δ or Δ}`` (all elements)."""
         missing = sorted(set(self.elements) - set(values))
         if missing:
-            from magrobust.errors import InvalidInputError
-
             raise InvalidInputError(f"lft needs a value for every element; missing {missing}")
         return close_normalized(self._usys, values).nominal
 

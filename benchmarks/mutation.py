@@ -67,6 +67,14 @@ EQUIVALENT: dict[str, str] = {
     _D + "x__c2d_matched__mutmut_71": "scale only widens a 1e-6 exclusion around each root",
     _D + "x__c2d_matched__mutmut_75": "K(0) and dcgain() agree where s0 = 0 is not a root",
     _D + "x__c2d_matched__mutmut_94": "np.poly([]) is [1.0], so gain * poly = [gain]",
+    _D + "x__c2d_matched__mutmut_12": (
+        "ct.ss(tf) (slycot TD04AD) returns a minimal realization, removing what minreal would"
+    ),
+    _D + "x__c2d_matched__mutmut_13": "minreal of a tf changes its form, not its response",
+    **{
+        _D + f"x__c2d_matched__mutmut_{k}": "tf_d already carries the names; ct.ss keeps them"
+        for k in (122, 123, 125, 126)
+    },
     _D + "x__c2d_matched__mutmut_97": _REAL_POLY,
     _D + "x__c2d_matched__mutmut_99": _REAL_POLY,
     _D + "x__c2d_matched__mutmut_101": _REAL_POLY,

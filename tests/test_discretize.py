@@ -216,10 +216,10 @@ def test_transfer_function_in_transfer_function_out(method):
 
 def test_matched_statespace_in_statespace_out():
     sys = _stable_system(8, m=1, p=1)
+    sys = ct.ss(sys.A, sys.B, sys.C, sys.D, inputs="e_pitch", outputs="m_pitch")
     Kd = c2d(sys, TS, "matched")
     assert isinstance(Kd, ct.StateSpace)
-    assert Kd.input_labels == sys.input_labels
-    assert Kd.output_labels == sys.output_labels
+    assert Kd.input_labels == ["e_pitch"] and Kd.output_labels == ["m_pitch"]
 
 
 def test_matched_realizes_a_non_minimal_statespace_minimally():

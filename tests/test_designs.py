@@ -129,13 +129,14 @@ def test_quick_gate_verdict_follows_the_metrics(quick_runs, name):
     assert verdict["passed"] == run.gate.passed == all(c.passed for c in run.gate.checks)
     assert verdict["reasons"] == [c.message for c in run.gate.checks if not c.passed]
     synthesis = run.summary["synthesis"]
-    if name == "chen2009_mu":  # γ < 1 and μ < 1 (the recipe's gate), and they hold
-        metrics = {c.metric: c.value for c in run.gate.checks}
-        assert metrics == {
-            "synthesis.gamma": synthesis["gamma"],
-            "synthesis.mu_peak": synthesis["mu_peak"],
-        }
-        assert run.gate.passed == (synthesis["gamma"] < 1 and synthesis["mu_peak"] < 1)
+    metrics = {c.metric: c.value for c in run.gate.checks}
+    entry = run.summary["simulations"][0]
+    recovery = metrics.pop("simulations.storm[seed 2009].recovery_time_s")
+    assert recovery == pytest.approx(entry["recovery_time_s"], abs=1e-6)
+    assert "simulations.storm[seed 2009].attitude_box" in metrics  # the ±20° mission box
+    if name == "chen2009_mu":  # μ < 1 (the recipe's gate), and it holds
+        assert metrics["synthesis.mu_peak"] == synthesis["mu_peak"] < 1
+    assert run.gate.passed  # the quick acquisition meets every bound
 
 
 def _flight_design_pair(run):

@@ -3,6 +3,8 @@
 The expected verdicts follow the schema's documented relations (magrobust/recipes/schema.py,
 class Gate and SimulationGate): γ, μ and the discrete μ strictly below their bounds; the
 recovery time, energy and terminal errors at most their bounds; the margins at least theirs.
+Each bound is tested alone: the default mission criterion (recovered, inside ±20°) is
+switched off except where it is the subject (tests/test_gate_mission.py covers it).
 """
 
 from __future__ import annotations
@@ -36,6 +38,12 @@ def _summary(*, synthesis=None, simulations=(), **sections):
     }
 
 
+def _sim_gate(**bounds):
+    """A gate with only the given simulation bounds (no γ, μ or default mission criterion)."""
+    simulations = {"require_recovery": False, "attitude_box_deg": None, **bounds}
+    return Gate(gamma_max=None, mu_peak_max=None, simulations=simulations)
+
+
 def _only(verdict):
     (check,) = verdict.checks
     return check
@@ -46,7 +54,7 @@ def _only(verdict):
     [(3000.0, 2999.9, True), (3000.0, 3000.0, True), (3000.0, 3000.1, False)],
 )
 def test_recovery_time_bound(bound, value, passed):
-    gate = Gate(gamma_max=None, mu_peak_max=None, simulations={"recovery_time_s_max": bound})
+    gate = _sim_gate(recovery_time_s_max=bound)
     verdict = evaluate_gate(gate, _summary(simulations=[_simulation(recovery_time_s=value)]))
     check = _only(verdict)
     assert (verdict.passed, check.passed) == (passed, passed)
@@ -55,17 +63,19 @@ def test_recovery_time_bound(bound, value, passed):
 
 
 def test_recovery_time_bound_fails_when_the_run_did_not_recover():
-    gate = Gate(gamma_max=None, mu_peak_max=None, simulations={"recovery_time_s_max": 1e9})
+    gate = _sim_gate(recovery_time_s_max=1e9)
     verdict = evaluate_gate(gate, _summary(simulations=[_simulation(recovery_time_s=None)]))
     assert not verdict.passed
-    assert verdict.reasons == ("simulations.storm[seed 7].recovery_time_s is not available",)
+    (reason,) = verdict.reasons
+    assert reason.startswith("simulations.storm[seed 7].recovery_time_s is not available")
 
 
 def test_require_recovery():
-    gate = Gate(gamma_max=None, mu_peak_max=None, simulations={"require_recovery": True})
+    gate = _sim_gate(require_recovery=True)
     assert evaluate_gate(gate, _summary(simulations=[_simulation()])).passed
     verdict = evaluate_gate(gate, _summary(simulations=[_simulation(recovery_time_s=None)]))
-    assert verdict.reasons == ("simulations.storm[seed 7]: the attitude did not recover",)
+    (reason,) = verdict.reasons
+    assert reason.startswith("simulations.storm[seed 7]") and "not" in reason, reason
 
 
 @pytest.mark.parametrize(
@@ -80,7 +90,7 @@ def test_require_recovery():
     ],
 )
 def test_terminal_error_bounds(key, values, bound, passed):
-    gate = Gate(gamma_max=None, mu_peak_max=None, simulations={f"{key}_max": bound})
+    gate = _sim_gate(**{f"{key}_max": bound})
     verdict = evaluate_gate(gate, _summary(simulations=[_simulation(**{key: values})]))
     check = _only(verdict)
     assert check.passed == verdict.passed == passed
@@ -89,14 +99,15 @@ def test_terminal_error_bounds(key, values, bound, passed):
 
 
 def test_every_simulation_is_checked_and_missing_simulations_fail():
-    gate = Gate(gamma_max=None, mu_peak_max=None, simulations={"energy_max": 1e5})
+    gate = _sim_gate(energy_max=1e5)
     runs = [_simulation(seed=1), _simulation(seed=2, energy=2e5)]
     verdict = evaluate_gate(gate, _summary(simulations=runs))
     assert [c.passed for c in verdict.checks] == [True, False]
     assert verdict.reasons[0].startswith("simulations.storm[seed 2].energy = 200000 is 1e+05")
     assert gate_needs_simulation(gate)
     assert not evaluate_gate(gate, _summary()).passed  # no simulation: not available
-    assert not gate_needs_simulation(Gate())
+    assert gate_needs_simulation(Gate())  # the default mission criterion names simulations
+    assert not gate_needs_simulation(_sim_gate())
 
 
 @pytest.mark.parametrize(
@@ -158,24 +169,35 @@ def test_step_response_maximums(key, metric, bound, values):
 
 
 @pytest.mark.parametrize(
-    "gamma, mu, reasons",
+    "mu, reasons",
     [
-        (0.99, 0.99, ()),
-        (1.0, 0.5, ("synthesis.gamma = 1 is 0 (0.0%) above the bound 1",)),
-        (0.5, 1.02, ("synthesis.mu_peak = 1.02 is 0.02 (2.0%) above the bound 1",)),
+        (0.99, ()),
+        (1.0, ("synthesis.mu_peak = 1 is 0 (0.0%) above the bound 1",)),
+        (1.02, ("synthesis.mu_peak = 1.02 is 0.02 (2.0%) above the bound 1",)),
     ],
 )
-def test_gamma_and_mu_strictly_below_one_by_default(gamma, mu, reasons):
-    verdict = evaluate_gate(Gate(), _summary(synthesis={"gamma": gamma, "mu_peak": mu}))
+def test_musyn_mu_strictly_below_one_by_default_and_gamma_not_gated(mu, reasons):
+    # a D-K design promises μ < 1, not an unscaled γ below 1 (magrobust/pipeline/gate.py)
+    summary = _summary(synthesis={"gamma": 1.8, "mu_peak": mu})
+    verdict = evaluate_gate(Gate(), summary, has_validation=False)
     assert verdict.reasons == reasons and verdict.passed == (not reasons)
-    assert [c.metric for c in verdict.checks] == ["synthesis.gamma", "synthesis.mu_peak"]
+    assert [c.metric for c in verdict.checks] == ["synthesis.mu_peak"]
+
+
+@pytest.mark.parametrize("gamma, passed", [(0.99, True), (1.0, False), (1.2, False)])
+def test_hinf_gamma_strictly_below_one_by_default(gamma, passed):
+    hinf = _summary(synthesis={"method": "hinf", "gamma": gamma, "mu_peak": None})
+    verdict = evaluate_gate(Gate(), hinf, has_validation=False)
+    assert [c.metric for c in verdict.checks] == ["synthesis.gamma"]
+    assert verdict.passed == passed
 
 
 def test_hinf_design_has_no_mu_by_default_but_an_explicit_mu_bound_needs_it():
     hinf = _summary(synthesis={"method": "hinf", "gamma": 0.9, "mu_peak": None})
-    assert [c.metric for c in evaluate_gate(Gate(), hinf).checks] == ["synthesis.gamma"]
-    assert evaluate_gate(Gate(mu_peak_max=1.0), hinf).reasons == (
-        "synthesis.mu_peak is not available",
-    )
-    nan = _summary(synthesis={"gamma": math.nan})
-    assert evaluate_gate(Gate(), nan).reasons == ("synthesis.gamma is not available",)
+    checks = evaluate_gate(Gate(), hinf, has_validation=False).checks
+    assert [c.metric for c in checks] == ["synthesis.gamma"]
+    (reason,) = evaluate_gate(Gate(mu_peak_max=1.0), hinf, has_validation=False).reasons
+    assert reason.startswith("synthesis.mu_peak is not available")
+    nan = _summary(synthesis={"method": "hinf", "gamma": math.nan, "mu_peak": None})
+    (reason,) = evaluate_gate(Gate(), nan, has_validation=False).reasons
+    assert reason.startswith("synthesis.gamma is not available")

@@ -62,7 +62,7 @@ def test_check_passes_on_the_shipped_designs_with_junit(tmp_path, capsys):
     assert sorted(case.get("name") for case in cases) == sorted(
         p.stem for p in DESIGNS.glob("*.yaml")
     )
-    assert len(root.findall(".//failure")) == 3 and not root.findall(".//error")
+    assert not root.findall(".//failure") and not root.findall(".//error")
 
 
 def test_check_fails_when_w2_is_100_times_larger(tmp_path, capsys):

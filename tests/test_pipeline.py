@@ -38,7 +38,10 @@ def test_flagship_synthesis(flagship):
     # D-K is an iterative path: its number is checked through its certificate, not a value.
     _assert_mu_certificate(flagship)
     assert s.mu_peak < 1.0  # the recipe's gate (robust performance), certified
-    assert flagship.controller_continuous.nstates == 5
+    # K's order: the augmented plant's 5 states (G 2, W1, W2, Wunc) and both sides of each
+    # fitted D-scale (D and D⁻¹) of the returned iterate
+    d_states = sum(fit.order for fit in s.result.d_scalings)
+    assert flagship.controller_continuous.nstates == 5 + 2 * d_states
     assert flagship.controller_discrete.dt == 0.1
     # issue 14: without its simulations the mission cannot be judged, so the gate fails
     assert flagship.gate.reasons == ("simulations is not available",)
@@ -104,7 +107,8 @@ def test_flagship_summary_contract(flagship):
     )
     assert summary["synthesis"]["mu_peak"] == pytest.approx(flagship.synthesis.mu_peak, rel=1e-11)
     continuous = summary["controller"]["continuous"]
-    assert len(continuous["poles"]) == 5 and all(len(p) == 2 for p in continuous["poles"])
+    assert len(continuous["poles"]) == flagship.controller_continuous.nstates
+    assert all(len(p) == 2 for p in continuous["poles"])
     assert summary["gate"] == {"passed": False, "reasons": ["simulations is not available"]}
     keys = [a["key"] for a in summary["assumptions"]]
     assert {"plant.a0", "plant.a1", "plant.b0"} <= set(keys)

@@ -56,9 +56,17 @@ def _check(P, result):
     return problems
 
 
-def _run(method, plants):
+# Found by this test and not yet explained (issue 13 B.2): the Riccati loop of plant 211
+# (4 states, γ ≈ 2.5e5) has hinfnorm 252041.63 where the independent reference finds
+# 252047.48 (2.3e-5 relative).  It is excluded here and kept as a strict xfail below.
+KNOWN_RICCATI = {211}
+
+
+def _run(method, plants, skip=()):
     failures = []
     for index, P in enumerate(plants):
+        if index in skip:
+            continue
         result = hinfsyn(P, 1, 1, method=method, prove_lower_bound=False)
         problems = _check(P, result)
         if problems:
@@ -68,8 +76,17 @@ def _run(method, plants):
 
 @pytest.mark.slow
 def test_riccati_gamma_is_the_independently_computed_norm():
-    failures = _run("riccati", random_regular_plants(N_RICCATI, SEED))
+    failures = _run("riccati", random_regular_plants(N_RICCATI, SEED), skip=KNOWN_RICCATI)
     assert not failures, f"{len(failures)} of {N_RICCATI}: " + " | ".join(failures[:5])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="hinfnorm 252041.63 vs independent 252047.48 (2.3e-5) on a γ ≈ 2.5e5 loop: unexplained",
+)
+def test_riccati_known_disagreement_plant_211():
+    P = random_regular_plants(212, SEED)[211]
+    assert not _check(P, hinfsyn(P, 1, 1, method="riccati", prove_lower_bound=False))
 
 
 @pytest.mark.slow

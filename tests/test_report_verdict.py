@@ -30,9 +30,16 @@ DESIGNS = ROOT / "designs"
 
 
 @pytest.fixture(scope="module")
-def pd_quick():
-    """The shipped PD recipe, quick: its 600 s storm run cannot recover (a failed mission)."""
-    return run_design(DESIGNS / "chen2009_classical_pd.yaml", quick=True, progress=False)
+def pd_quick(tmp_path_factory):
+    """The shipped PD recipe with a quick run of the first 600 s of the full storm sequence
+    (spin-up and B-dot): it cannot recover in that time, a failed mission."""
+    text = (DESIGNS / "chen2009_classical_pd.yaml").read_text()
+    start = text.index("\nquick:\n")
+    end = text.index("\nreport:", start)
+    text = text[:start] + "\nquick:\n  duration_s: 600.0\n" + text[end:]
+    path = tmp_path_factory.mktemp("pd") / "chen2009_classical_pd.yaml"
+    path.write_text(text)
+    return run_design(path, quick=True, progress=False)
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +132,7 @@ def test_unset_weights_of_a_robust_design_are_listed_as_the_papers(mu_quick, tmp
     # the flagship sets every weight: none is listed
     assert not [d for d in mu_quick.defaults if d.key.startswith("weights.")]
     text = (
-        (DESIGNS / "chen2009_mu.yaml")
+        (ROOT / "examples" / "recipes" / "chen2009_mu_paper_weights.yaml")
         .read_text()
         .replace('  W2: "(356*s + 0.356)/(s + 0.12)"\n', "")
     )

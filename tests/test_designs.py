@@ -129,13 +129,16 @@ def test_quick_gate_verdict_follows_the_metrics(quick_runs, name):
     assert verdict["passed"] == run.gate.passed == all(c.passed for c in run.gate.checks)
     assert verdict["reasons"] == [c.message for c in run.gate.checks if not c.passed]
     synthesis = run.summary["synthesis"]
-    if name == "chen2009_mu":  # γ < 1 and μ < 1 (the recipe's gate), and they hold
+    if name == "chen2009_mu":  # μ < 1 (the recipe's gate; γ is reported, not gated) + mission
         metrics = {c.metric: c.value for c in run.gate.checks}
+        (entry,) = run.summary["simulations"]
+        label = "simulations.storm[seed 2009]"
         assert metrics == {
-            "synthesis.gamma": synthesis["gamma"],
             "synthesis.mu_peak": synthesis["mu_peak"],
+            f"{label}.recovery_time_s": entry["recovery_time_s"],
+            f"{label}.attitude_box": entry["attitude_box"]["held_for_s"],
         }
-        assert run.gate.passed == (synthesis["gamma"] < 1 and synthesis["mu_peak"] < 1)
+        assert run.gate.passed == (synthesis["mu_peak"] < 1 and entry["verdict"]["met"])
 
 
 def _flight_design_pair(run):

@@ -42,26 +42,28 @@ def test_check_passes_on_the_shipped_designs_with_junit(tmp_path, capsys):
     out = capsys.readouterr().out
     lines = {line.split()[1]: line for line in out.splitlines() if line.startswith("PASS ")}
     assert sorted(lines) == sorted(p.stem for p in DESIGNS.glob("*.yaml"))
-    # each PASS line lists the checks it passed: γ and μ below 1 for the flagship, below 1.1
-    # for the distillation benchmark, Table 4's overshoot 1.715 % and settling time 1.084 s
-    # (Madhana Mohan et al. 2023) under the CubeSat PID's bounds; the Chen baselines gate
-    # nothing (γ, μ null), so their line lists no check.
+    # each PASS line lists the checks it passed: μ below 1 for the flagship (γ, the unscaled
+    # norm, is not gated for a D-K design), below 1.1 for the distillation benchmark, Table
+    # 4's overshoot 1.715 % and settling time 1.084 s (Madhana Mohan et al. 2023) under the
+    # CubeSat PID's bounds; the three Chen designs also their mission (issue 14).
     mu = lines["chen2009_mu"]
-    assert re.search(r"synthesis\.gamma = 0\.\d+ < 1\b", mu), mu
+    assert "synthesis.gamma" not in mu, mu
     assert re.search(r"synthesis\.mu_peak = 0\.\d+ < 1\b", mu), mu
     assert re.search(r"synthesis\.mu_peak = [01]\.\d+ < 1\.1\b", lines["sp_distillation_musyn"])
     pid = lines["cubesat_pid"]
     assert "step_info.Overshoot = 1.71523 <= 5" in pid, pid
     assert "step_info.SettlingTime = 1.08442 <= 2" in pid, pid
     assert re.search(r"margins\.disk_margin = \S+ >= 0\.1\b", pid), pid
-    for baseline in ("chen2009_quasi_pd", "chen2009_classical_pd"):
-        assert lines[baseline].endswith(f"({DESIGNS / baseline}.yaml)"), lines[baseline]
+    for name in ("chen2009_mu", "chen2009_quasi_pd", "chen2009_classical_pd"):
+        assert re.search(
+            r": recovered at \S+ s; .*: inside ±20° from \S+ s to the end", lines[name]
+        )
     root = ET.parse(junit).getroot()
     cases = root.findall("./testsuite/testcase")
     assert sorted(case.get("name") for case in cases) == sorted(
         p.stem for p in DESIGNS.glob("*.yaml")
     )
-    assert len(root.findall(".//failure")) == 3 and not root.findall(".//error")
+    assert not root.findall(".//failure") and not root.findall(".//error")
 
 
 def test_check_fails_when_w2_is_100_times_larger(tmp_path, capsys):
@@ -275,7 +277,7 @@ def test_design_exits_1_when_the_gate_fails(tmp_path, capsys):
     assert "PASSED" not in page
     (reason,) = summary["gate"]["reasons"]
     match = re.fullmatch(
-        r"simulations\.storm\S*\.recovery_time_s = (\S+) is .* above the bound 100", reason
+        r"simulations\.storm.*?\.recovery_time_s = (\S+) is .* above the bound 100", reason
     )
     assert match, reason
     recovery = summary["simulations"][0]["recovery_time_s"]

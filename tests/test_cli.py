@@ -141,8 +141,8 @@ def flagship_reports(tmp_path_factory):
     folders = []
     for index in range(2):
         out = tmp / f"run{index}"
-        # issue 14: design exits 1 when the gate fails, as the quick storm run does
-        assert main(["design", str(path), "--quick", "--out", str(out), "--no-progress"]) == 1
+        # the quick flagship run meets its gate (μ < 1 and the mission): design exits 0
+        assert main(["design", str(path), "--quick", "--out", str(out), "--no-progress"]) == 0
         folders.append(out)
     return folders
 

@@ -104,7 +104,8 @@ def test_flagship_summary_contract(flagship):
     )
     assert summary["synthesis"]["mu_peak"] == pytest.approx(flagship.synthesis.mu_peak, rel=1e-11)
     continuous = summary["controller"]["continuous"]
-    assert len(continuous["poles"]) == 5 and all(len(p) == 2 for p in continuous["poles"])
+    order = flagship.controller_continuous.nstates  # the flagship K(s) (order set by its D-K)
+    assert len(continuous["poles"]) == order and all(len(p) == 2 for p in continuous["poles"])
     assert summary["gate"] == {"passed": False, "reasons": ["simulations is not available"]}
     keys = [a["key"] for a in summary["assumptions"]]
     assert {"plant.a0", "plant.a1", "plant.b0"} <= set(keys)

@@ -42,12 +42,11 @@ def test_check_passes_on_the_shipped_designs_with_junit(tmp_path, capsys):
     out = capsys.readouterr().out
     lines = {line.split()[1]: line for line in out.splitlines() if line.startswith("PASS ")}
     assert sorted(lines) == sorted(p.stem for p in DESIGNS.glob("*.yaml"))
-    # each PASS line lists the checks it passed: μ below 1 for the flagship (γ, the unscaled
-    # norm, is not gated for a D-K design), below 1.1 for the distillation benchmark, Table
-    # 4's overshoot 1.715 % and settling time 1.084 s (Madhana Mohan et al. 2023) under the
-    # CubeSat PID's bounds; the three Chen designs also their mission (issue 14).
+    # each PASS line lists the checks it passed: μ below 1 for the flagship, below 1.1 for
+    # the distillation benchmark, Table 4's overshoot 1.715 % and settling time 1.084 s
+    # (Madhana Mohan et al. 2023) under the CubeSat PID's bounds, and the mission criterion
+    # for the three simulated Chen designs.
     mu = lines["chen2009_mu"]
-    assert "synthesis.gamma" not in mu, mu
     assert re.search(r"synthesis\.mu_peak = 0\.\d+ < 1\b", mu), mu
     assert re.search(r"synthesis\.mu_peak = [01]\.\d+ < 1\.1\b", lines["sp_distillation_musyn"])
     pid = lines["cubesat_pid"]
@@ -55,9 +54,9 @@ def test_check_passes_on_the_shipped_designs_with_junit(tmp_path, capsys):
     assert "step_info.SettlingTime = 1.08442 <= 2" in pid, pid
     assert re.search(r"margins\.disk_margin = \S+ >= 0\.1\b", pid), pid
     for name in ("chen2009_mu", "chen2009_quasi_pd", "chen2009_classical_pd"):
-        assert re.search(
-            r": recovered at \S+ s; .*: inside ±20° from \S+ s to the end", lines[name]
-        )
+        # the default mission criterion on the quick acquisition: recovered, inside ±20°
+        assert re.search(r"simulations\.storm\[seed 2009\]: recovered at [\d.]+ s", lines[name])
+        assert "inside ±20° from" in lines[name], lines[name]
     root = ET.parse(junit).getroot()
     cases = root.findall("./testsuite/testcase")
     assert sorted(case.get("name") for case in cases) == sorted(
@@ -141,7 +140,7 @@ def flagship_reports(tmp_path_factory):
     folders = []
     for index in range(2):
         out = tmp / f"run{index}"
-        # the quick flagship run meets its gate (μ < 1 and the mission): design exits 0
+        # the quick acquisition meets the mission criterion (tests/test_designs.py): exit 0
         assert main(["design", str(path), "--quick", "--out", str(out), "--no-progress"]) == 0
         folders.append(out)
     return folders

@@ -53,9 +53,13 @@ def test_bounds_and_best_iterate(distillation):
     assert result.mu_lower_peak <= result.mu_upper_grid_peak * (1 + 1e-9)
     assert result.mu_lower_peak <= result.mu_peak
     assert result.mu_upper_grid_peak <= result.mu_peak * (1 + 1e-4)  # the D optimizer's tol
-    best = min(result.history, key=lambda row: row.mu_peak)
-    assert result.mu_peak == best.mu_peak
-    assert result.history[result.best_iteration - 1] is best
+    # K is the lowest-order iterate within rel_tol/10 (default 1e-4) of the smallest μ.
+    smallest = min(row.mu_peak for row in result.history)
+    chosen = result.history[result.best_iteration - 1]
+    assert result.mu_peak == chosen.mu_peak <= smallest * (1 + 1e-4)
+    assert result.K.nstates == chosen.controller_order
+    near = [row for row in result.history if row.mu_peak <= smallest * (1 + 1e-4)]
+    assert chosen.controller_order == min(row.controller_order for row in near)
     for row in result.history:  # with three complex blocks the two μ bounds meet
         assert row.mu_lower_grid_peak <= row.mu_upper_grid_peak * (1 + 1e-9)
         assert row.mu_lower_grid_peak >= row.mu_upper_grid_peak * (1 - 1e-3)

@@ -98,7 +98,8 @@ class MusynIteration:
 
 @dataclass(frozen=True)
 class MusynResult:
-    """Result of :func:`musyn`; ``K`` is the best iterate (smallest certified μ bound).
+    """Result of :func:`musyn`; ``K`` is the best iterate: the lowest-order controller whose
+    certified μ is within ``rel_tol``/10 of the smallest (the earliest of those).
 
     Attributes
     ----------
@@ -365,6 +366,7 @@ def musyn(
 
     display_ = IterationDisplay(enabled=display, max_iter=max_iter)
     history: list[MusynIteration] = []
+    iterates: list[_Iterate] = []
     best: _Iterate | None = None
     fits: tuple[MagnitudeFit, ...] = ()  # scalings for the next H∞ step (none: plain H∞)
     known_level = None  # norm the last controller achieves on the next scaled plant
@@ -396,6 +398,7 @@ def musyn(
             )
             row = _history_row(current, design, time.perf_counter() - start)
             history.append(row)
+            iterates.append(current)
             display_.add(row)
             # Progress is measured against the H∞ step's current tolerance, down to rel_tol/10.
             progress_tol = rel_tol / min(_TIGHTENING_FACTOR**tightenings, 10.0)
@@ -450,6 +453,7 @@ def musyn(
                 if level <= best.mu_peak * (1 + _EXTRAPOLATION_SLACK):
                     fits, known_level = trial, level
             previous = current
+    best = _chosen(iterates, rel_tol / 10.0)
     closed_loop = P.lft(best.K, nu=ncon, ny=nmeas)
     analysis = best.analysis
     peak_index = int(np.argmax(analysis.mu_upper))
@@ -470,6 +474,16 @@ def musyn(
         best_iteration=best.iteration,
         blocks=tuple(tuple(int(v) for v in row) for row in np.atleast_2d(blocks)),
     )
+
+
+def _chosen(iterates, tolerance) -> _Iterate:
+    """The lowest-order controller whose certified μ is within ``tolerance`` (relative) of
+    the smallest, the earliest of those: an improvement below the convergence tolerance does
+    not justify a larger controller, and which of near-equal iterates is smallest is
+    decided by rounding."""
+    smallest = min(iterate.mu_peak for iterate in iterates)
+    near = [it for it in iterates if it.mu_peak <= smallest * (1 + tolerance)]
+    return min(near, key=lambda it: (it.K.nstates, it.iteration))
 
 
 def _certified_iterate(

@@ -49,7 +49,7 @@ def test_check_fails_when_w2_is_100_times_larger(tmp_path, capsys):
     # 100·W2 asks for 100 times the attitude performance: robust performance is lost (μ > 1).
     path = _flagship_copy(
         tmp_path,
-        replace=[('W2: "(356*s + 0.356)/(s + 0.12)"', 'W2: "100*(356*s + 0.356)/(s + 0.12)"')],
+        replace=[('W2: "(356*s + 6)/(s + 0.12)"', 'W2: "100*(356*s + 6)/(s + 0.12)"')],
         name="chen2009_mu_w2x100",
     )
     junit = tmp_path / "gate.xml"
@@ -142,7 +142,9 @@ def test_design_folder_contents(flagship_reports):
         "recipe.yaml",
         "controller.json",
         "controller.mat",
-        "design_run.pkl",
+        "design_run.json",
+        "design_run.npz",
+        ".magrobust-manifest.json",
         "flight_code",
         "simulations",
     } <= names
@@ -184,4 +186,4 @@ def test_report_and_compare_commands(flagship_reports, tmp_path, capsys):
     )
     assert (tmp_path / "compare.html").exists()
     assert main(["report", str(tmp_path / "missing")]) == 2
-    assert "design_run.pkl" in capsys.readouterr().err
+    assert "not a magrobust report folder" in capsys.readouterr().err

@@ -35,6 +35,8 @@ import re
 from pathlib import PurePosixPath, PureWindowsPath
 from typing import Annotated, Any, Literal
 
+import control
+import numpy as np
 from pydantic import (
     AfterValidator,
     BaseModel,
@@ -47,10 +49,13 @@ from pydantic import (
 )
 
 from magrobust.errors import InvalidInputError
+from magrobust.lti.plant_checks import ZERO_GAIN_FLOOR, hidden_modes, is_numerically_zero
 from magrobust.lti.tfstring import parse_tf
 from magrobust.lti.weights import as_weight, makeweight
 
 __all__ = [
+    "MANIFEST_FILE",
+    "REPORT_FOLDER_FILES",
     "SYNTHESIS_METHODS",
     "Recipe",
     "weight_system",
@@ -218,13 +223,81 @@ def _check_weight(spec):
             gain = spec["gain"]
             if not _is_number(gain) or not math.isfinite(gain) or abs(gain) > _HUGE:
                 raise ValueError("gain must be a finite number")
+    polynomials = _weight_polynomials(spec)
+    if polynomials is not None:
+        _check_order(len(np.trim_zeros(np.asarray(polynomials[1], float), "f")) - 1)
+        _check_coefficients(*polynomials)
     try:
-        weight_system(spec, "W")
+        system = weight_system(spec, "W")
     except InvalidInputError as error:
         raise ValueError(str(error).removeprefix("weight W: ").removeprefix("weight W ")) from None
     except (ValueError, TypeError, ArithmeticError, OverflowError) as error:
-        raise ValueError(f"is not a valid weight ({error})") from None
+        raise ValueError(f"is not a valid weight ({' '.join(str(error).split())[:100]})") from None
+    _check_order(system.nstates)
     return spec
+
+
+def _check_order(order: int) -> None:
+    if order > MAX_WEIGHT_ORDER:
+        raise ValueError(
+            f"has order {order}, above the {MAX_WEIGHT_ORDER} that synthesis is measured to "
+            f"handle (the augmented plant at most {MAX_AUGMENTED_ORDER} states); use a "
+            "lower-order weight (a makeweight of order ≤ 10, or fewer poles)"
+        )
+
+
+# Measured with benchmarks/bench_weight_order.py (designs/chen2009_mu.yaml, W1 multiplied by
+# ((s+2)/(s+1))^n): hinf and musyn give the same verified γ / μ up to 41-45 states (at most
+# 75 s), while at 50 states (where the weight's coefficients also pass 1e12, see
+# _check_coefficients) hinf reports a false InfeasibleError.
+MAX_WEIGHT_ORDER = 36
+"""Highest order (number of states) of one weight."""
+
+MAX_AUGMENTED_ORDER = 40
+"""Highest number of states of the augmented plant: the plant plus every weight."""
+
+
+def _weight_polynomials(spec):
+    """(numerator, denominator) coefficients of a text, num/den or zpk weight; else None."""
+    if isinstance(spec, str):
+        try:
+            tf = parse_tf(spec)
+        except InvalidInputError as error:
+            raise ValueError(str(error)) from None
+        return tf.num[0][0], tf.den[0][0]
+    if isinstance(spec, dict) and "num" in spec:
+        return spec["num"], spec["den"]
+    if isinstance(spec, dict) and "gain" in spec:
+
+        def roots(key):
+            return [complex(*r) if isinstance(r, list) else complex(r) for r in spec.get(key, [])]
+
+        with np.errstate(all="ignore"):
+            num = spec["gain"] * np.real(np.poly(roots("zeros")))
+            return np.atleast_1d(num), np.atleast_1d(np.real(np.poly(roots("poles"))))
+    return None
+
+
+def _check_coefficients(num, den) -> None:
+    """Every coefficient at most 1e12 times the leading denominator coefficient: beyond that
+    the polynomial-to-state-space step (SLICOT TD04AD) overflows or loses every digit."""
+    num = [float(c) for c in num]
+    den = [float(c) for c in den]
+    while den and den[0] == 0.0:
+        den.pop(0)
+    if not den:
+        raise ValueError("has a zero denominator")
+    lead = den[0]
+    for label, coefficients in (("numerator", num), ("denominator", den)):
+        for c in coefficients:
+            ratio = abs(c / lead)
+            if not math.isfinite(ratio) or ratio > _HUGE:
+                raise ValueError(
+                    f"has a {label} coefficient {c:g}, {ratio:.3g} times the leading "
+                    f"denominator coefficient, above the {_HUGE:g} up to which it can be "
+                    "realized accurately; scale the weight's gain or frequencies down, or "
+                    "lower its order"
+                )
 
 
 WeightSpec = Annotated[Any, PlainValidator(_check_weight), WithJsonSchema(_WEIGHT_SCHEMA)]
@@ -268,6 +341,38 @@ TfText = Annotated[str, Field(min_length=1, max_length=1000), AfterValidator(_ch
 Matrix = list[list[Real]]
 
 
+_ZERO_PLANT = (
+    f"gives a plant whose gain is below {ZERO_GAIN_FLOOR:g} at every frequency from 1e-6 to "
+    "1e6 rad/s (got {value}): the control would have no effect; give the plant's real gain"
+)
+_CANCELLED_POLE = (
+    "cancels the unstable or marginal pole at s = {pole} with a zero, which hides it from the "
+    "loop (no controller can stabilize it); remove the common factor or give the plant in ss form"
+)
+
+
+def _complex_text(value: complex) -> str:
+    value = complex(value)
+    return f"{value.real:.6g}" if value.imag == 0 else f"{value.real:.6g}{value.imag:+.6g}j"
+
+
+def _cancelled_unstable_poles(num, poles) -> list[complex]:
+    """Unstable or marginal poles at which the numerator vanishes (relative to its terms)."""
+    num = np.trim_zeros(np.asarray(num, dtype=float), "f")
+    poles = np.asarray(poles, dtype=complex).ravel()
+    if num.size <= 1 or poles.size == 0:
+        return []
+    floor = 100.0 * np.finfo(float).eps * float(np.max(np.abs(poles)))
+    unsafe = poles[poles.real >= -(1e-8 * np.abs(poles) + floor)]
+    powers = np.arange(num.size - 1, -1, -1)
+    found = []
+    for pole in unsafe:
+        terms = np.abs(num) * np.abs(pole) ** powers
+        if abs(np.polyval(num, pole)) <= 1e-8 * float(np.sum(terms)):
+            found.append(complex(pole))
+    return found
+
+
 class Chen2009Plant(_Model):
     """One axis of Chen, Jing & Li (2009) after the transform (31): G = b0/(s² + a1 s + a0)."""
 
@@ -283,6 +388,13 @@ class Chen2009Plant(_Model):
             raise ValueError("must be non-zero, otherwise the control has no effect")
         return value
 
+    @model_validator(mode="after")
+    def _not_numerically_zero(self):
+        G = control.tf([self.b0], [1.0, self.a1, self.a0])
+        if is_numerically_zero(G):
+            raise at("plant.b0", _ZERO_PLANT.format(value=self.b0))
+        return self
+
 
 class TfPlant(_Model):
     """A SISO plant as transfer-function text; a list is the series product of its items."""
@@ -297,6 +409,21 @@ class TfPlant(_Model):
             raise ValueError("must list 1 to 10 transfer functions")
         return value
 
+    @model_validator(mode="after")
+    def _keeps_gain_and_unstable_poles(self):
+        texts = [self.tf] if isinstance(self.tf, str) else self.tf
+        num, den = np.ones(1), np.ones(1)
+        for text in texts:
+            factor = parse_tf(text)
+            num = np.polymul(num, factor.num[0][0])
+            den = np.polymul(den, factor.den[0][0])
+        if is_numerically_zero(control.tf(num, den)):
+            raise at("plant.tf", _ZERO_PLANT.format(value=self.tf))
+        cancelled = _cancelled_unstable_poles(num, np.roots(np.trim_zeros(den, "f")))
+        if cancelled:
+            raise at("plant.tf", _CANCELLED_POLE.format(pole=_complex_text(cancelled[0])))
+        return self
+
 
 class ZpkPlant(_Model):
     """A SISO plant as zeros, poles (numbers or [re, im] pairs) and gain."""
@@ -309,6 +436,19 @@ class ZpkPlant(_Model):
         default_factory=list, max_length=50
     )
     gain: Real
+
+    @model_validator(mode="after")
+    def _keeps_gain_and_unstable_poles(self):
+        zeros = [complex(*z) if isinstance(z, list) else z for z in self.zeros]
+        poles = [complex(*p) if isinstance(p, list) else p for p in self.poles]
+        num = self.gain * np.real(np.poly(zeros)) if zeros else np.array([self.gain])
+        den = np.real(np.poly(poles)) if poles else np.array([1.0])
+        if len(num) <= len(den) and is_numerically_zero(control.tf(num, den)):
+            raise at("plant.gain", _ZERO_PLANT.format(value=self.gain))
+        cancelled = _cancelled_unstable_poles(np.real(np.poly(zeros)), np.array(poles))
+        if cancelled:
+            raise at("plant.zeros", _CANCELLED_POLE.format(pole=_complex_text(cancelled[0])))
+        return self
 
 
 class SsPlant(_Model):
@@ -337,6 +477,25 @@ class SsPlant(_Model):
             raise ValueError("every row of B must have the same length")
         if any(len(row) != n for row in self.C):
             raise ValueError("every row of C must have as many columns as A")
+        D = np.array(self.D, dtype=float).reshape(outputs, inputs)
+        if n == 0:
+            if not np.any(np.abs(D) > ZERO_GAIN_FLOOR):
+                raise at("plant.D", _ZERO_PLANT.format(value=self.D))
+            return self
+        A = np.array(self.A, dtype=float)
+        B = np.array(self.B, dtype=float).reshape(n, inputs)
+        C = np.array(self.C, dtype=float).reshape(outputs, n)
+        modes = hidden_modes(A, B, C)
+        if modes:
+            raise at(
+                "plant.A",
+                f"{modes[0].describe('B (the plant inputs)', 'C (the plant outputs)')}, so no "
+                "controller can stabilize the loop; make it controllable and observable or "
+                "remove it",
+            )
+        if is_numerically_zero(control.ss(A, B, C, D)):
+            key = "plant.B" if not np.any(B) else "plant.C" if not np.any(C) else "plant"
+            raise at(key, _ZERO_PLANT.format(value="A, B, C, D"))
         return self
 
 
@@ -497,6 +656,56 @@ class SpacecraftSpec(_Model):
     drag_coefficient: Positive | None = None
     center_of_pressure_B_m: Vector3 | None = None
 
+    @field_validator("inertia_B_kg_m2")
+    @classmethod
+    def _physical_inertia(cls, inertia):
+        if inertia is not None:
+            _check_inertia(inertia)
+        return inertia
+
+    @model_validator(mode="after")
+    def _wheel_limits(self):
+        from magrobust.sim.spacecraft import Spacecraft
+
+        nominal, limit = self.wheel_nominal_momentum_N_m_s, self.wheel_max_momentum_N_m_s
+        limit = Spacecraft.wheel_max_momentum_N_m_s if limit is None else limit
+        if nominal is not None and abs(nominal) > limit:
+            raise at(
+                ".wheel_nominal_momentum_N_m_s",
+                f"must lie within ±wheel_max_momentum_N_m_s = ±{limit} (got {nominal}); "
+                "lower it or raise wheel_max_momentum_N_m_s",
+            )
+        return self
+
+
+def _check_inertia(inertia) -> None:
+    """Refuse what no rigid body has: an inertia that is not symmetric, not positive definite, or
+    whose principal moments break the triangle inequality I1 + I2 ≥ I3 (every ordering; it
+    follows from I = ∫ (|r|² 1 − r rᵀ) dm)."""
+    tensor = np.array(inertia, dtype=float)
+    scale = float(np.max(np.abs(tensor)))
+    if not np.allclose(tensor, tensor.T, rtol=0.0, atol=1e-9 * scale):
+        raise ValueError(
+            "must be symmetric; give Ixy, Ixz, Iyz alike on both sides of the diagonal "
+            "(I = [[Ix, −Ixy, −Ixz], [−Ixy, Iy, −Iyz], [−Ixz, −Iyz, Iz]])"
+        )
+    moments = np.linalg.eigvalsh((tensor + tensor.T) / 2)
+    if scale == 0.0 or moments[0] <= 1e-12 * scale:
+        raise ValueError(
+            f"must be positive definite (principal moments {_moments(moments)} kg m²); every "
+            "principal moment of inertia of a body is positive"
+        )
+    if moments[0] + moments[1] < moments[2] * (1 - 1e-9):
+        raise ValueError(
+            f"principal moments {_moments(moments)} kg m² break the triangle inequality "
+            f"I1 + I2 ≥ I3 ({moments[0]:.6g} + {moments[1]:.6g} < {moments[2]:.6g}): no mass "
+            "distribution has them; check the values and units"
+        )
+
+
+def _moments(moments) -> str:
+    return "[" + ", ".join(f"{m:.6g}" for m in moments) + "]"
+
 
 class Orbit(_Model):
     a_m: Annotated[float, Field(gt=6.4e6, le=1e9)]
@@ -506,6 +715,22 @@ class Orbit(_Model):
     argp_deg: Annotated[float, Field(ge=-360, le=360)]
     nu_deg: Annotated[float, Field(ge=-360, le=360)]
     epoch: Annotated[float, Field(ge=1900, le=2100, description="decimal year")]
+
+    @model_validator(mode="after")
+    def _above_the_atmosphere(self):
+        from magrobust.sim.orbit.elements import R_EARTH_M
+        from magrobust.sim.scenario import MIN_PERIGEE_ALTITUDE_M
+
+        perigee_km = (self.a_m * (1.0 - self.e) - R_EARTH_M) / 1e3
+        if perigee_km < MIN_PERIGEE_ALTITUDE_M / 1e3:
+            raise at(
+                ".a_m",
+                f"gives a perigee altitude a_m (1 − e) − R_E = {perigee_km:.1f} km, below "
+                f"{MIN_PERIGEE_ALTITUDE_M / 1e3:.0f} km where the orbit and atmosphere models "
+                f"hold; raise a_m above {(R_EARTH_M + MIN_PERIGEE_ALTITUDE_M) / (1 - self.e):.0f}"
+                " m or lower e",
+            )
+        return self
 
 
 class Storm(_Model):
@@ -582,6 +807,44 @@ class ScenarioSpec(_Model):
     seeds: list[Seed] = Field(default=[0], min_length=1, max_length=100)
     decimation: Annotated[int, Field(ge=1, le=100000)] = 10
 
+    @model_validator(mode="after")
+    def _integer_ticks(self):
+        # The simulator runs on integer ticks (DESIGN.md): the same tests as sim.Scenario,
+        # here with the key path and before the synthesis runs.
+        period, step = self.control_period_s, self.integrator_step_s
+        substeps = period / step
+        if abs(substeps - round(substeps)) > 1e-9 * substeps or round(substeps) < 1:
+            raise at(
+                ".integrator_step_s",
+                f"{step} does not divide control_period_s {period} (the simulator runs on "
+                f"integer ticks); use {period} / n, e.g. {period / max(1, math.ceil(substeps)):g}",
+            )
+        ratio = self.environment_step_s / period
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise at(
+                ".environment_step_s",
+                f"{self.environment_step_s} must be a whole multiple of control_period_s "
+                f"{period}, e.g. {period * max(1, round(ratio)):g}",
+            )
+        if self.duration_s < 2 * period:
+            raise at(
+                ".duration_s",
+                f"{self.duration_s} is shorter than two control periods ({2 * period} s)",
+            )
+        if self.field_model == "igrf":
+            from magrobust.sim.environment.igrf import igrf_coefficients
+
+            epochs = igrf_coefficients().epochs
+            end_year = self.orbit.epoch + self.duration_s / (365.25 * 86400.0)
+            if not epochs[0] <= self.orbit.epoch <= epochs[-1] or end_year > epochs[-1]:
+                raise at(
+                    ".orbit.epoch",
+                    f"{self.orbit.epoch} (to {end_year:.4f} at the end of the run) is outside "
+                    f"the IGRF-14 range {epochs[0]:.0f}-{epochs[-1]:.0f}; choose an epoch in "
+                    "that range or field_model: dipole",
+                )
+        return self
+
 
 class SequenceSpec(_Model):
     """The recovery sequence of Chen 2009 §II around the design's acquisition controller:
@@ -611,6 +874,18 @@ class Validation(_Model):
         ),
     )
     scenarios: list[ScenarioSpec] = Field(min_length=1, max_length=20)
+
+    @model_validator(mode="after")
+    def _wheel_for_the_sequence(self):
+        nominal = self.spacecraft.wheel_nominal_momentum_N_m_s
+        if self.sequence.enabled and nominal == 0.0:
+            raise at(
+                "validation.spacecraft.wheel_nominal_momentum_N_m_s",
+                "must be non-zero: the recovery sequence (validation.sequence) spins the wheel "
+                "up to this bias momentum; give it (Chen 2009: 0.4) or set "
+                "validation.sequence.enabled: false",
+            )
+        return self
 
     @model_validator(mode="after")
     def _unique(self):
@@ -689,12 +964,70 @@ RelativePath = Annotated[
 ]
 
 
+MANIFEST_FILE = ".magrobust-manifest.json"
+"""The list of magrobust's own files (with SHA-256) in every report folder it writes."""
+
+REPORT_FOLDER_FILES = (
+    "summary.json",
+    "recipe.yaml",
+    "report.html",
+    "report.pdf",
+    "design_run.json",
+    "design_run.npz",
+    "design_run.pkl",
+    "simulations",
+    MANIFEST_FILE,
+)
+"""Names magrobust writes (or wrote, ``design_run.pkl``) at the top of a report folder."""
+
+
+def _normalized(path: str) -> tuple[str, ...]:
+    """The parts of a relative path with '.' and '..' resolved, case-folded."""
+    parts: list[str] = []
+    for part in PurePosixPath(path.replace("\\", "/")).parts:
+        if part == "..":
+            parts.pop()
+        elif part != ".":
+            parts.append(part.casefold())
+    return tuple(parts)
+
+
 class Export(_Model):
-    """Controller exports, paths relative to the report folder (null: not written)."""
+    """Controller exports, paths relative to the report folder (null: not written).
+
+    An export may not name one of magrobust's own report files (:data:`REPORT_FOLDER_FILES`)
+    nor the path of another export (``c99_dir`` is a folder: no file export inside it).
+    """
 
     controller_json: RelativePath | None = "controller.json"
     controller_mat: RelativePath | None = "controller.mat"
     c99_dir: RelativePath | None = "flight_code"
+
+    @model_validator(mode="after")
+    def _distinct(self):
+        reserved = {name.casefold() for name in REPORT_FOLDER_FILES}
+        given = {key: value for key, value in self if value is not None}
+        for key, value in given.items():
+            parts = _normalized(value)
+            if parts[0] in reserved:
+                raise at(
+                    f"export.{key}",
+                    f"names magrobust's own report file {parts[0]!r} (got {value!r}); "
+                    "choose another name",
+                )
+        for key, value in given.items():
+            for other, other_value in given.items():
+                if other == key:
+                    continue
+                mine, theirs = _normalized(value), _normalized(other_value)
+                shorter = min(len(mine), len(theirs))
+                if mine[:shorter] == theirs[:shorter]:  # the same path, or one inside the other
+                    raise at(
+                        f"export.{key}",
+                        f"collides with export.{other} = {other_value!r} (got {value!r}); "
+                        "give each export its own path",
+                    )
+        return self
 
 
 # -- assumptions and the recipe ------------------------------------------------------------
@@ -783,6 +1116,49 @@ class Recipe(_Model):
                     f"differs from {assumption.key} = {value!r} (got {assumption.value!r})",
                 )
         return self
+
+    @model_validator(mode="after")
+    def _solvable_size(self):
+        _check_augmented_order(self)
+        return self
+
+
+def _plant_order(plant) -> int:
+    """Number of states of the recipe's plant G (before any weight)."""
+    if plant.kind == "chen2009":
+        return 2
+    if plant.kind == "ss":
+        return len(plant.A)
+    if plant.kind == "zpk":
+        return len(plant.poles)
+    if plant.kind == "tf":
+        texts = plant.tf if isinstance(plant.tf, list) else [plant.tf]
+        return sum(len(_weight_polynomials(text)[1]) - 1 for text in texts)
+    from magrobust.lti.examples import skogestad_distillation_plant
+
+    return skogestad_distillation_plant().nstates
+
+
+def _check_augmented_order(recipe) -> None:
+    """Refuse an H∞ / μ problem larger than synthesis is measured to solve (see
+    MAX_AUGMENTED_ORDER), naming the weight that contributes most."""
+    if recipe.synthesis.method not in ("hinf", "musyn"):
+        return
+    orders = {
+        name: weight_system(spec, name).nstates for name, spec in recipe.weights.given().items()
+    }
+    plant = _plant_order(recipe.plant)
+    total = plant + sum(orders.values())
+    if total > MAX_AUGMENTED_ORDER:
+        largest = max(orders, key=orders.get) if orders else None
+        parts = ", ".join(f"{name} {order}" for name, order in orders.items() if order)
+        raise at(
+            f"weights.{largest}" if largest and orders[largest] else "plant",
+            f"makes the augmented plant at least {total} states (plant {plant}"
+            f"{', ' + parts if parts else ''}), above the {MAX_AUGMENTED_ORDER} up to which "
+            f"{recipe.synthesis.method} is measured to give a verified answer; lower the order"
+            " of the weights (or reduce the plant)",
+        )
 
 
 def _lookup(model, dotted: str):

@@ -564,11 +564,14 @@ def _synthesize(scaled_plant, nmeas, ncon, rel_tol, backoff, known_level) -> Hin
                 gamma_range=(0.85 * known_level, known_level * (1 + rel_tol)),
                 rel_tol=rel_tol,
                 backoff=backoff,
+                prove_lower_bound=False,  # the D-K iteration needs no lower bound
             )
         except InfeasibleError:
             pass  # numerical trouble at the known level: search the whole range
     try:
-        return hinfsyn(scaled_plant, nmeas, ncon, rel_tol=rel_tol, backoff=backoff)
+        return hinfsyn(
+            scaled_plant, nmeas, ncon, rel_tol=rel_tol, backoff=backoff, prove_lower_bound=False
+        )
     except InfeasibleError as exc:
         raise SolverError(f"D-K iteration: H∞ step failed on the D-scaled plant ({exc})") from exc
 

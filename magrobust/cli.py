@@ -181,7 +181,7 @@ def _design(args) -> int:
     )
     _print_summary(run)
     print(f"report folder: {run.out_dir}")
-    return EXIT_OK
+    return EXIT_OK if run.gate.passed else EXIT_FAILED
 
 
 def _simulate(args) -> int:
@@ -277,7 +277,10 @@ def _check_one(path: Path, kind: str, quick: bool) -> _Verdict:
             gate = summary.get("gate")
             if not isinstance(gate, dict) or not isinstance(gate.get("passed"), bool):
                 raise InvalidInputError(f"{path}/summary.json: gate: missing or not a verdict")
-            name, passed = str(summary["name"]), gate["passed"]
+            from magrobust.pipeline.display import gate_passed
+
+            # a simulation that failed its criterion fails the gate, whatever "passed" says
+            name, passed = str(summary["name"]), gate_passed(summary)
             lines = tuple(str(reason) for reason in gate.get("reasons") or ())
         else:
             from magrobust.pipeline.gate import gate_needs_simulation
@@ -316,10 +319,9 @@ def _check(args) -> int:
         label = {"passed": "PASS", "failed": "FAIL", "error": "ERROR"}[verdict.status]
         details = "; ".join(verdict.lines)
         stream = sys.stdout if verdict.status == "passed" else sys.stderr
-        print(
-            f"{label} {verdict.name} ({verdict.target}){': ' if details else ''}{details}",
-            file=stream,
-        )
+        # an input error already starts with the file's path: do not print it twice
+        where = "" if details.startswith(f"{verdict.target}:") else f" ({verdict.target})"
+        print(f"{label} {verdict.name}{where}{': ' if details else ''}{details}", file=stream)
     if args.junit is not None:
         _write_junit(args.junit, verdicts)
     if any(v.status == "error" for v in verdicts):
@@ -405,52 +407,45 @@ def _probe_junit(path: Path) -> None:
 # -- terminal tables ------------------------------------------------------------------------
 
 
-def _fmt(value, digits: int = 4) -> str:
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    if isinstance(value, list):
-        return "(" + ", ".join(_fmt(v, digits) for v in value) + ")"
-    return str(value)
+def _fmt(value, digits: int | None = None) -> str:
+    """A number as the report writes it (:func:`magrobust.pipeline.display.fmt`)."""
+    from magrobust.pipeline.display import DIGITS, fmt
+
+    return fmt(value, DIGITS if digits is None else digits)
 
 
-def _print_summary(run) -> None:
-    from rich.console import Console
-    from rich.table import Table
+def _summary_rows(summary: dict, timings_s: dict) -> list[tuple[str, str]]:
+    """The rows of the terminal summary: verdicts first, then the numbers (as the report)."""
+    from magrobust.pipeline.display import headline_rows, margin_text, synthesis_rows
 
-    summary = run.summary
     synthesis = summary["synthesis"]
-    table = Table(title=f"{run.name}: {synthesis['method']}", show_header=False)
-    table.add_column("quantity")
-    table.add_column("value")
-    rows = [
-        ("γ", _fmt(synthesis["gamma"])),
-        (
-            "μ peak [lower, certified upper]",
-            f"[{_fmt(synthesis['mu_lower_peak'])}, {_fmt(synthesis['mu_peak'])}]",
-        ),
-        ("iterations", _fmt(synthesis["iterations"])),
-        ("controller order", _fmt(synthesis.get("controller_order"))),
-    ]
+    rows = headline_rows(summary)
+    rows += synthesis_rows(summary)
+    if synthesis.get("iterations") is not None:
+        rows.append(("iterations", _fmt(synthesis["iterations"])))
+    if synthesis.get("controller_order") is not None:
+        rows.append(("controller order", _fmt(synthesis["controller_order"])))
     discrete = summary["controller"]["discrete"]
     if discrete:
-        rows.append(("K(z)", f"Ts = {discrete['Ts']} s, {discrete['method']}"))
+        rows.append(("K(z)", f"Ts = {_fmt(discrete['Ts'])} s, {discrete['method']}"))
     if summary.get("discretization"):
         d = summary["discretization"]
-        rows.append(
-            (
-                "μ peak K(s) → K(z)",
-                f"{_fmt(d.get('mu_peak_continuous'))} → {_fmt(d.get('mu_peak_discrete'))}",
-            )
-        )
+        for key, label in (
+            ("hinf_norm", "closed-loop H∞ norm K(s) → K(z)"),
+            ("mu_peak", "μ peak on the grid K(s) → K(z)"),
+        ):
+            if d.get(f"{key}_continuous") is not None:
+                rows.append(
+                    (label, f"{_fmt(d[f'{key}_continuous'])} → {_fmt(d.get(f'{key}_discrete'))}")
+                )
     if summary.get("margins"):
         m = summary["margins"]
         rows.append(
             (
                 "gain / phase / disk margin",
-                f"{_fmt(m['gain_margin'])} / {_fmt(m['phase_margin_deg'])}° / "
-                f"{_fmt(m['disk_margin'])}",
+                f"{margin_text(m.get('gain_margin'), m.get('phase_crossover'))} / "
+                f"{margin_text(m.get('phase_margin_deg'), m.get('gain_crossover'), '°')} / "
+                f"{_fmt(m.get('disk_margin'))}",
             )
         )
     if summary.get("step_info"):
@@ -463,36 +458,99 @@ def _print_summary(run) -> None:
             )
         )
     for sim in summary["simulations"]:
+        recovery = sim.get("recovery_time_s")
         rows.append(
             (
-                f"sim {sim.get('scenario')} ({sim.get('controller')})",
-                f"recovery {_fmt(sim.get('recovery_time_s'))} s, energy {_fmt(sim.get('energy'))}",
+                f"actuators {sim.get('scenario')}, seed {sim.get('seed')}",
+                f"recovery {'not recovered' if recovery is None else _fmt(recovery) + ' s'}; "
+                f"energy to recovery {_fmt(sim.get('energy_to_recovery', sim.get('energy')))}, "
+                f"to the end {_fmt(sim.get('energy_total'))} A² m² s; saturation duty "
+                f"(x, y, z) {_fmt(sim.get('saturation_duty'), 3)}",
             )
         )
-    for key, seconds in run.timings_s.items():
+    for key, seconds in timings_s.items():
         rows.append((f"time: {key}", f"{seconds:.2f} s"))
-    gate = summary["gate"]
-    rows.append(("gate", "passed" if gate["passed"] else "FAILED: " + "; ".join(gate["reasons"])))
-    for row in rows:
-        table.add_row(*row)
+    return rows
+
+
+def _print_summary(run) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    summary = run.summary
+    title = escape(f"{run.name}: {summary['synthesis']['method']}")
+    table = Table(title=title, show_header=False)
+    table.add_column("quantity")
+    table.add_column("value", overflow="fold")
+    for label, text in _summary_rows(summary, run.timings_s):
+        table.add_row(escape(label), escape(text))  # "[seed 2009]" is text, not markup
     Console().print(table)
+
+
+_COMPARE_LEGEND = (
+    "t_rec: recovery time; J_rec / J_end: energy J of eq. (35) to recovery / to the end "
+    "(A² m² s); sat: saturation duty per torquer (x, y, z); attitude, rate: terminal errors "
+    "(roll, pitch, yaw in °; °/s); mission: the simulation's criterion; γ: unscaled H∞ norm; "
+    "μ: certified μ peak"
+)
+
+
+def _wrap_items(items, width: int, indent: str = "  ") -> list[str]:
+    """Items joined by three spaces, a new line where the next would pass ``width``.
+
+    An item never breaks inside a number: only an item longer than a line breaks, after one
+    of the ", " of its vector.
+    """
+    lines, line = [], indent
+    for item in items:
+        pieces = [item]
+        if len(indent) + len(item) > width and ", " in item:
+            parts = item.split(", ")
+            pieces = [part + ("," if k < len(parts) - 1 else "") for k, part in enumerate(parts)]
+        for piece in pieces:
+            gap = "" if line == indent else ("   " if piece is pieces[0] else " ")
+            if line != indent and len(line) + len(gap) + len(piece) > width:
+                lines.append(line)
+                line, gap = indent + ("" if piece is pieces[0] else "  "), ""
+            line += gap + piece
+    if line.strip():
+        lines.append(line)
+    return lines
+
+
+def _comparison_lines(rows, width: int) -> list[str]:
+    """The comparison as text blocks, one per row: readable at any width, in a pipe too."""
+    lines = []
+    for row in rows:
+        lines.append(f"{row.design} ({row.method}) · {row.scenario} · {row.controller}")
+        items = [
+            f"γ {row.gamma}",
+            f"μ {row.mu_peak}",
+            f"t_rec {row.recovery_time_s}" + (" s" if row.recovery_time_s[:1].isdigit() else ""),
+            f"J_rec {row.energy}",
+            f"J_end {row.energy_total}",
+            f"sat {row.saturation_duty}",
+            f"attitude {row.attitude_error_deg}°",
+            f"rate {row.rate_error_deg_s}°/s",
+            f"mission {row.mission}",
+            f"gate {row.gate}",
+        ]
+        lines += _wrap_items(items, width)
+    import textwrap
+
+    lines += ["", *textwrap.wrap(_COMPARE_LEGEND, width)]
+    return lines
 
 
 def _print_comparison(rows) -> None:
-    from dataclasses import fields
-
-    from rich.console import Console
-    from rich.table import Table
+    import shutil
 
     if not rows:
         return
-    names = [f.name for f in fields(rows[0])]
-    table = Table(title="magrobust compare")
-    for name in names:
-        table.add_column(name)
-    for row in rows:
-        table.add_row(*(str(getattr(row, name)) for name in names))
-    Console().print(table)
+    width = max(40, shutil.get_terminal_size(fallback=(80, 24)).columns)
+    print("magrobust compare")
+    print("\n".join(_comparison_lines(rows, width)))
 
 
 if __name__ == "__main__":

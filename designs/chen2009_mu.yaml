@@ -27,8 +27,8 @@ assumptions:
       the assumed Fig. 1 the uncontrolled weighted attitude error at DC, W2(0) G(0) W0, is
       0.048 with the printed W2, far below the μ level, so D-K is free to cancel the
       transform's stiffness: in flight (where b0 μ acts at gain 1, twice the design's
-      nominal Wact = 0.5) b0 K(0) cancels 69 % of a0 (89 % with D-K's first iterate) and the
-      storm run ends with the pitch angle still creeping, 14.8° off (52°)
+      nominal Wact = 0.5) b0 K(0) cancels 89 % of a0 and the storm run ends with the pitch
+      angle 52° off
       (examples/recipes/chen2009_mu_paper_weights.yaml). With W2(0) = 50 that error is
       0.80, comparable to μ: measured, μ stays below 1 (about 0.94; W2(0) = 66.7 loses
       μ < 1), K(0) is about +2.8, b0 K(0) = 0.15 a0, the slowest flight pole -0.015 rad/s in

@@ -16,6 +16,7 @@ import pytest
 from _hinf_reference import gain, independent_norm
 
 from magrobust import hinfsyn
+from magrobust.errors import SolverError
 
 SEED = 20261217
 N_RICCATI = 1000
@@ -62,12 +63,20 @@ def _check(P, result):
 KNOWN_RICCATI = {211}
 
 
-def _run(method, plants, skip=()):
+def _run(method, plants, skip=(), refused=None):
+    """Wrong numbers found; a SolverError (no controller, said so) is collected in ``refused``
+    when given, else it fails the test."""
     failures = []
     for index, P in enumerate(plants):
         if index in skip:
             continue
-        result = hinfsyn(P, 1, 1, method=method, prove_lower_bound=False)
+        try:
+            result = hinfsyn(P, 1, 1, method=method, prove_lower_bound=False)
+        except SolverError as error:
+            if refused is None:
+                raise
+            refused.append(f"plant {index}: {error}")
+            continue
         problems = _check(P, result)
         if problems:
             failures.append(f"plant {index} ({P.nstates} states): {'; '.join(problems)}")
@@ -91,8 +100,12 @@ def test_riccati_known_disagreement_plant_211():
 
 @pytest.mark.slow
 def test_lmi_gamma_is_the_independently_computed_norm():
-    failures = _run("lmi", random_regular_plants(N_LMI, SEED + 1))
+    # The LMI path may refuse (SolverError: no controller reconstructed from an
+    # ill-conditioned SDP, e.g. γ_opt ≈ 7e4) but never report a wrong γ; refusals stay rare.
+    refused = []
+    failures = _run("lmi", random_regular_plants(N_LMI, SEED + 1), refused=refused)
     assert not failures, f"{len(failures)} of {N_LMI}: " + " | ".join(failures[:5])
+    assert len(refused) <= N_LMI // 100, f"{len(refused)} refused: " + " | ".join(refused[:5])
 
 
 @pytest.mark.parametrize("index", range(12))

@@ -63,7 +63,11 @@ def test_disk_margin_of_an_integrator():
     m = loop_margins(ct.tf([1], [1, 0]))
     assert m.disk_margin == pytest.approx(2.0, rel=1e-9)
     assert m.disk_phase_margin_deg == pytest.approx(90.0, rel=1e-9)
-    assert m.disk_gain_margin == (0.0, float("inf"))
+    # gain margin interval ((2 − α)/(2 + α), (2 + α)/(2 − α)) = (0, ∞) at α = 2; with α
+    # computed to 1e-9 relative the ends are within 1e-9 of 0 and above 1e9
+    low, high = m.disk_gain_margin
+    assert low == pytest.approx(0.0, abs=1e-9)
+    assert high > 1e9
 
 
 def test_disk_margin_matches_its_definition():

@@ -38,9 +38,14 @@ def test_flagship_synthesis(flagship):
     # D-K is an iterative path: its number is checked through its certificate, not a value.
     _assert_mu_certificate(flagship)
     assert s.mu_peak < 1.0  # the recipe's gate (robust performance), certified
-    # K's order: the augmented plant's 5 states (G 2, W1, W2, Wunc) and both sides of each
-    # fitted D-scale (D and D⁻¹) of the returned iterate
-    d_states = sum(fit.order for fit in s.result.d_scalings)
+    # K's order: the augmented plant's 5 states (G 2, W1, W2, Wunc) and both sides (D and
+    # D⁻¹) of each D-scale fitted after the iteration before the returned one (none for the
+    # first, unscaled iterate)
+    history = s.result.history
+    best = s.result.best_iteration
+    d_states = 0 if best == 1 else sum(history[best - 2].fit_orders)
+    assert history[best - 1].iteration == best
+    assert flagship.controller_continuous.nstates == history[best - 1].controller_order
     assert flagship.controller_continuous.nstates == 5 + 2 * d_states
     assert flagship.controller_discrete.dt == 0.1
     # issue 14: without its simulations the mission cannot be judged, so the gate fails

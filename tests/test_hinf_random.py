@@ -47,29 +47,26 @@ def _check(P, result):
     if not np.all(np.linalg.eigvals(closed_loop.A).real < 0):
         return ["closed loop unstable"]
     reference = independent_norm(closed_loop)
-    if abs(result.gamma - reference) > REL_TOL * reference:
+    # A realization whose A has condition κ gives its frequency response only to about κ·eps
+    # relative (the DC gain C A⁻¹ B in particular), whichever code evaluates it; seen: a loop
+    # with κ = 3.5e10 (κ·eps = 7.7e-6) whose two norms differ by 2.1e-5 with one BLAS kernel
+    # and by 3e-8 with another.  Below that level 1e-6 holds.
+    tolerance = max(REL_TOL, 10 * np.finfo(float).eps * np.linalg.cond(closed_loop.A))
+    if abs(result.gamma - reference) > tolerance * reference:
         problems.append(f"γ {result.gamma:.10g} vs independent {reference:.10g}")
     at_peak = float(gain(closed_loop, result.peak_frequency_rad_s)[0])
-    if abs(at_peak - result.gamma) > REL_TOL * result.gamma:
+    if abs(at_peak - result.gamma) > tolerance * result.gamma:
         problems.append(f"σ̄ at the peak {result.peak_frequency_rad_s:.6g} rad/s is {at_peak:.10g}")
     if result.gamma_bounds[0] > result.gamma:
         problems.append(f"lower bound {result.gamma_bounds[0]:.10g} above γ")
     return problems
 
 
-# Found by this test and not yet explained (issue 13 B.2): the Riccati loop of plant 211
-# (4 states, γ ≈ 2.5e5) has hinfnorm 252041.63 where the independent reference finds
-# 252047.48 (2.3e-5 relative).  It is excluded here and kept as a strict xfail below.
-KNOWN_RICCATI = {211}
-
-
-def _run(method, plants, skip=(), refused=None):
+def _run(method, plants, refused=None):
     """Wrong numbers found; a SolverError (no controller, said so) is collected in ``refused``
     when given, else it fails the test."""
     failures = []
     for index, P in enumerate(plants):
-        if index in skip:
-            continue
         try:
             result = hinfsyn(P, 1, 1, method=method, prove_lower_bound=False)
         except SolverError as error:
@@ -85,17 +82,8 @@ def _run(method, plants, skip=(), refused=None):
 
 @pytest.mark.slow
 def test_riccati_gamma_is_the_independently_computed_norm():
-    failures = _run("riccati", random_regular_plants(N_RICCATI, SEED), skip=KNOWN_RICCATI)
+    failures = _run("riccati", random_regular_plants(N_RICCATI, SEED))
     assert not failures, f"{len(failures)} of {N_RICCATI}: " + " | ".join(failures[:5])
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="hinfnorm 252041.63 vs independent 252047.48 (2.3e-5) on a γ ≈ 2.5e5 loop: unexplained",
-)
-def test_riccati_known_disagreement_plant_211():
-    P = random_regular_plants(212, SEED)[211]
-    assert not _check(P, hinfsyn(P, 1, 1, method="riccati", prove_lower_bound=False))
 
 
 @pytest.mark.slow

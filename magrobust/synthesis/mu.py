@@ -189,6 +189,10 @@ def mussv(M, blocks, *, tol=1e-4, method="auto", seed=0) -> MuBounds:
         )
         return _finish(fields, single, structure)
     upper, lower, delta, Dz, Dw, G = _lmi_bounds(balanced, structure, base, tol)
+    # A valid upper bound is never below the constructed lower bound: where the LMI's is, its
+    # certificate did not hold in floating point (seen on badly scaled cases with other BLAS
+    # kernels), so it is dropped like a failed LMI.
+    upper = np.where(np.isfinite(upper) & (upper < lower), np.inf, upper)
     # Where the LMI failed (inf) the complex-μ scalar-D bound stands in, flagged.
     fallback = ~np.isfinite(upper)
     # The LMI bound is certified by its own (D, G); keep the scalar-D bound where it is lower.

@@ -25,6 +25,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from fnmatch import fnmatch
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,12 +33,40 @@ ROOT = Path(__file__).resolve().parents[1]
 #: target (relative to magrobust/) → the fast tests that cover it.
 TARGETS = {
     "lti/discretize.py": ["tests/test_discretize.py", "tests/test_discretization_report.py"],
-    "sim/fsw/": ["tests/test_fsw_controllers.py", "tests/test_feedback_linearization.py"],
-    "pipeline/gate.py": ["tests/test_gate.py", "tests/test_pipeline.py", "-k", "gate"],
-    "pipeline/validation.py": ["tests/test_designs.py", "tests/test_validation_stage.py"],
+    "sim/fsw/": [
+        "tests/test_fsw_controllers.py",
+        "tests/test_feedback_linearization.py",
+        "tests/test_fsw_mutants.py",
+    ],
+    "pipeline/gate.py": [
+        "tests/test_gate.py",
+        "tests/test_gate_mission.py",
+        "tests/test_gate_mutants.py",
+        "tests/test_pipeline.py",
+        # the runs of the pipeline (1-25 s each) are left out: the others reach every line
+        "-k",
+        "gate and not real_run and not full_storm and not exit_codes and not certified_mu "
+        "and not unscaled_closed_loop",
+    ],
+    "pipeline/validation.py": ["tests/test_validation_mutants.py"],
     "synthesis/hinf.py": ["tests/test_hinf.py", "tests/test_hinfnorm.py"],
     "synthesis/mu*.py": ["tests/test_mussv.py", "tests/test_musyn.py"],
-    "report/sections.py": ["tests/test_report.py", "tests/test_report_verdict.py"],
+    "report/verdict": ["tests/test_report_verdict_mutants.py"],
+}
+
+#: a target that is not a whole file: the files mutmut mutates and, among their mutants,
+#: the functions counted (mutmut's mutant-name patterns).
+GROUPS = {
+    # the code that decides and prints the report's PASSED / FAILED and the verdict rows
+    "report/verdict": (
+        ["pipeline/display.py", "report/html.py", "report/sections.py"],
+        [
+            "magrobust.pipeline.display.x_gate_passed__mutmut_*",
+            "magrobust.pipeline.display.x_headline_rows__mutmut_*",
+            "magrobust.report.sections.x__summary__mutmut_*",
+            "magrobust.report.html.x_render_html__mutmut_*",
+        ],
+    ),
 }
 
 _D = "magrobust.lti.discretize."
@@ -98,6 +127,8 @@ EQUIVALENT: dict[str, str] = {
     },
 }
 
+EQUIVALENT.update(__import__("_mutation_equivalent_pipeline").EQUIVALENT)
+
 _STATUS = re.compile(r"^\s*(magrobust\.\S+): (.+)$")
 
 
@@ -124,14 +155,17 @@ def _existing_tests(tests: list[str], root: Path) -> list[str]:
 
 def _configure(scratch: Path, target: str, tests: list[str]) -> None:
     """Append a [tool.mutmut] section for this target to the scratch copy's pyproject.toml."""
-    pattern = f"magrobust/{target}" + ("*" if target.endswith("/") else "")
+    if target in GROUPS:
+        patterns = [f"magrobust/{path}" for path in GROUPS[target][0]]
+    else:
+        patterns = [f"magrobust/{target}" + ("*" if target.endswith("/") else "")]
     also_copy = [
         p for p in ("designs", "examples", "README.md", "benchmarks") if (scratch / p).exists()
     ]
     section = (
         "\n[tool.mutmut]\n"
         f"source_paths = {json.dumps(['magrobust'])}\n"
-        f"only_mutate = {json.dumps([pattern])}\n"
+        f"only_mutate = {json.dumps(patterns)}\n"
         f"also_copy = {json.dumps(also_copy)}\n"
         f"pytest_add_cli_args_test_selection = {json.dumps(tests)}\n"
         'pytest_add_cli_args = ["-q", "-x", "-p", "no:cacheprovider", "-W", "ignore"]\n'
@@ -154,13 +188,13 @@ def run_target(target: str, *, max_children: int, keep: bool) -> dict:
         env.pop("PYTHONPATH", None)  # mutmut puts its mutants/ folder first itself
         env.setdefault("NUMBA_CACHE_DIR", str(scratch / "numba-cache"))
         subprocess.run(
-            ["mutmut", "run", "--max-children", str(max_children)],
+            ["mutmut", "run", "--max-children", str(max_children), *_names(target)],
             cwd=scratch,
             env=env,
             check=False,
             stdout=subprocess.DEVNULL,
         )
-        return _statuses(scratch, env)
+        return _statuses(scratch, env, target)
     finally:
         if not keep:
             shutil.rmtree(scratch, ignore_errors=True)
@@ -168,7 +202,12 @@ def run_target(target: str, *, max_children: int, keep: bool) -> dict:
             print(f"{target}: scratch copy kept in {scratch}", file=sys.stderr)
 
 
-def _statuses(scratch: Path, env) -> dict[str, str]:
+def _names(target: str) -> list[str]:
+    """The mutant-name patterns of a group target (none: every mutant of the files)."""
+    return list(GROUPS[target][1]) if target in GROUPS else []
+
+
+def _statuses(scratch: Path, env, target: str) -> dict[str, str]:
     """mutant name → mutmut's status (killed, survived, timeout, not checked, ...)."""
     listing = subprocess.run(
         ["mutmut", "results", "--all", "true"],
@@ -181,7 +220,8 @@ def _statuses(scratch: Path, env) -> dict[str, str]:
     statuses: dict[str, str] = {}
     for line in listing.splitlines():
         match = _STATUS.match(line)
-        if match:
+        patterns = _names(target)
+        if match and (not patterns or any(fnmatch(match.group(1), p) for p in patterns)):
             statuses[match.group(1)] = match.group(2).strip()
     return statuses
 
@@ -232,7 +272,7 @@ def main(argv=None) -> int:
     if args.from_scratch is not None:
         if len(args.targets) != 1:
             parser.error("--from-scratch needs exactly one target")
-        results[args.targets[0]] = _statuses(args.from_scratch, os.environ)
+        results[args.targets[0]] = _statuses(args.from_scratch, os.environ, args.targets[0])
     for target in [] if args.from_scratch else args.targets or list(TARGETS):
         results[target] = run_target(target, max_children=args.max_children, keep=args.keep)
         print(tabulate({target: results[target]}).splitlines()[-1], file=sys.stderr, flush=True)

@@ -419,8 +419,9 @@ def test_a_grid_from_samples_reproduces_the_prepared_grid_run():
 
 def test_bdot_takes_a_5_deg_s_tumble_below_0p5_deg_s_in_the_paper_orbit():
     # Issue 5, acceptance 3: the paper's orbit and storm (field at 40–80 %), all disturbances
-    # and noise, wheel stopped, 5 °/s tumble; the default gain 5e6 A m² s/T.  Measured:
-    # below 0.5 °/s from t = 7,295 s on (1.3 orbits), and it stays there.
+    # and noise, wheel stopped, 5 °/s tumble; the default gain 5e6 A m² s/T: below 0.5 °/s
+    # within the 10,000 s run, and it stays there (measured: from t = 7,295 s on, 1.3 orbits;
+    # not asserted, it is the path of a noisy run).
     initial = InitialState(q_BO=(1, 0, 0, 0), omega_BO_B_rad_s=np.radians([3.0, -4.0, 0.0]))
     scenario = chen2009_storm_scenario(duration_s=10_000.0, initial=initial, decimation=50)
     result = simulate(scenario, BdotController())
@@ -428,7 +429,25 @@ def test_bdot_takes_a_5_deg_s_tumble_below_0p5_deg_s_in_the_paper_orbit():
     assert rate_deg_s[0] == pytest.approx(5.0, abs=0.1)
     below = np.flatnonzero(rate_deg_s < 0.5)
     assert below.size and np.all(rate_deg_s[below[0] :] < 0.5)
-    assert 5000.0 < result.t_s[below[0]] < 9000.0
+    # Not faster than the torquers allow (Euler's law, the wheel stopped: d|H|/dt ≥ −|τ|).
+    # |m × B| ≤ √3 m_max |B| (10 A m² per axis), applied on every other tick only (time
+    # sharing, Chen, Jing & Li 2009 §IV.C), plus the disturbances: gravity gradient
+    # ≤ 3n²(I_max − I_min)/2 (Wertz 1978, §17.2), the 0.1 A m² residual dipole ≤ 0.1 |B|, and
+    # drag ≤ ½ρv²C_d A |r_cp| ≤ 4e-5 N m (ρ ≤ 1e-10 kg/m³ above the orbit's 280 km perigee
+    # altitude, v ≤ 7.9 km/s, C_d A = 0.55 m², |r_cp| = 2.2 cm).  The field is sampled every
+    # 5 s here; 5 % on its largest sample covers its change between samples (< 1 %).
+    H = np.linalg.norm(result.omega_BN_B_rad_s @ CHEN2009_SPACECRAFT.inertia.T, axis=1)
+    field_max_T = 1.05 * np.max(np.linalg.norm(result.B_B_T, axis=1))
+    moments = np.linalg.eigvalsh(CHEN2009_SPACECRAFT.inertia)
+    n = math.sqrt(3.986004418e14 / 6743.14e3**3)
+    torque_max = (
+        0.5 * math.sqrt(3.0) * 10.0 * field_max_T
+        + 1.5 * n**2 * (moments[-1] - moments[0])
+        + 0.1 * field_max_T
+        + 4e-5
+    )
+    t_below = result.t_s[below[0]]
+    assert t_below >= (H[0] - H[below[0]]) / torque_max
 
 
 def _stored_run(euler_deg, events):

@@ -3,4 +3,21 @@ benchmarks/mutation.py: mutant name → why no test can tell it from the origina
 
 from __future__ import annotations
 
-EQUIVALENT: dict[str, str] = {}
+_G = "magrobust.pipeline.gate."
+_NOT_FALSE = "default_applies is only read as `not default_applies`: None acts as False"
+_DEFAULT_NONE = (
+    "the schema's default of this bound is None (recipes/schema.py, Gate), so a bound the "
+    "recipe did not set is skipped before default_applies is read"
+)
+_ONE_COLON = (
+    "no gate message holds a second ': ' (scenario names match [A-Za-z0-9_.-], schema "
+    "ScenarioSpec.name; the check lines have none), so split/rsplit at ': ' once, twice or "
+    "at every one give the same last part"
+)
+
+EQUIVALENT: dict[str, str] = {
+    **{_G + f"x_evaluate_gate__mutmut_{k}": _NOT_FALSE for k in (103, 175, 187, 208)},
+    **{_G + f"x_evaluate_gate__mutmut_{k}": _DEFAULT_NONE for k in (117, 182, 203, 224)},
+    _G + "x_evaluate_gate__mutmut_134": "dict.get(key, None) and dict.get(key) are the same",
+    **{_G + f"x__verdict_text__mutmut_{k}": _ONE_COLON for k in (23, 24, 26)},
+}

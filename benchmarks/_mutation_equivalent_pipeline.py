@@ -20,4 +20,7 @@ EQUIVALENT: dict[str, str] = {
     **{_G + f"x_evaluate_gate__mutmut_{k}": _DEFAULT_NONE for k in (117, 182, 203, 224)},
     _G + "x_evaluate_gate__mutmut_134": "dict.get(key, None) and dict.get(key) are the same",
     **{_G + f"x__verdict_text__mutmut_{k}": _ONE_COLON for k in (23, 24, 26)},
+    "magrobust.report.html.x_render_html__mutmut_55": (
+        "jinja2's PackageLoader.get_source does not read its environment argument"
+    ),
 }

@@ -464,3 +464,17 @@ def test_module_lists_its_public_functions():
         "build_spacecraft",
         "run_validation",
     }
+
+
+def test_mu_recipe_flies_the_designs_K_in_every_run(recorder):
+    recipe = _recipe("chen2009_mu")
+    K, K_z = _paper_K()
+    run_validation(recipe, K, K_z, quick=False, progress=False)
+    sigma = recipe.validation.frequency_scale
+    expected = np.sort(np.exp(sigma * np.array(CHEN2009_K_S_ZPK["poles"]) * 0.1))
+    for _, controller, _, _ in recorder.calls:
+        assert isinstance(controller, RecoverySequence)
+        mu = controller.acquisition
+        assert isinstance(mu, MuController)
+        flown = np.sort(np.linalg.eigvals(mu.realization.A).real)
+        np.testing.assert_allclose(flown, expected, rtol=1e-9)

@@ -20,6 +20,16 @@ EQUIVALENT: dict[str, str] = {
     **{_G + f"x_evaluate_gate__mutmut_{k}": _DEFAULT_NONE for k in (117, 182, 203, 224)},
     _G + "x_evaluate_gate__mutmut_134": "dict.get(key, None) and dict.get(key) are the same",
     **{_G + f"x__verdict_text__mutmut_{k}": _ONE_COLON for k in (23, 24, 26)},
+    **{
+        f"magrobust.pipeline.validation.x_build_controller__mutmut_{k}": (
+            "the gains times the float σ are float64 whatever asarray's dtype (the schema's "
+            "kp, kd are numbers)"
+        )
+        for k in (87, 89, 95, 97)
+    },
+    "magrobust.pipeline.validation.x_build_scenario__mutmut_26": (
+        "InitialState normalizes q_BO: (2, 0, 0, 0) becomes (1, 0, 0, 0)"
+    ),
     "magrobust.report.html.x_render_html__mutmut_55": (
         "jinja2's PackageLoader.get_source does not read its environment argument"
     ),

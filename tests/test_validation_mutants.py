@@ -41,7 +41,11 @@ from magrobust.sim.fsw import (
     QuasiPDController,
     RecoverySequence,
 )
-from magrobust.sim.fsw.lti_controller import CHEN2009_K_S_ZPK
+from magrobust.sim.fsw.lti_controller import (
+    CHEN2009_K_S_ZPK,
+    CHEN2009_K_Z_ZPK,
+    chen2009_paper_controller,
+)
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 
@@ -478,3 +482,57 @@ def test_mu_recipe_flies_the_designs_K_in_every_run(recorder):
         assert isinstance(mu, MuController)
         flown = np.sort(np.linalg.eigvals(mu.realization.A).real)
         np.testing.assert_allclose(flown, expected, rtol=1e-9)
+
+
+def test_unscaled_design_flies_the_given_K_z_not_a_new_discretization():
+    # σ = 1: K(z) is flown as the design stage returned it (here the paper's printed K(z),
+    # whose pole 0.99 differs from the ZOH image e^(-0.1·0.1) = 0.99005 of the printed K(s))
+    def unscaled(document):
+        document["validation"]["frequency_scale"] = 1.0
+
+    recipe = _recipe("chen2009_mu", unscaled)
+    K, _ = _paper_K()
+    controller = build_controller(recipe, K, chen2009_paper_controller(), build_spacecraft(recipe))
+    flown = np.sort(np.linalg.eigvals(controller.realization.A).real)
+    np.testing.assert_allclose(flown, np.sort(CHEN2009_K_Z_ZPK["poles"]), rtol=1e-12)
+
+
+def test_sigma_two_rediscretizes_K_at_twice_the_bandwidth():
+    def doubled(document):
+        document["validation"]["frequency_scale"] = 2.0
+
+    recipe = _recipe("chen2009_mu", doubled)
+    K, _ = _paper_K()
+    controller = build_controller(recipe, K, chen2009_paper_controller(), build_spacecraft(recipe))
+    expected = np.sort(np.exp(2.0 * np.array(CHEN2009_K_S_ZPK["poles"]) * 0.1))
+    flown = np.sort(np.linalg.eigvals(controller.realization.A).real)
+    np.testing.assert_allclose(flown, expected, rtol=1e-9)
+    assert controller.b0 == pytest.approx(0.006 * 4.0, rel=1e-15)
+
+
+def test_mu_flight_controller_runs_at_K_z_sample_time():
+    def unscaled(document):
+        document["validation"]["frequency_scale"] = 1.0
+
+    recipe = _recipe("chen2009_mu", unscaled)
+    K, _ = _paper_K()
+    controller = build_controller(recipe, K, c2d(K, 0.2), build_spacecraft(recipe))
+    assert controller.control_period_s == 0.2
+
+
+@pytest.mark.parametrize(
+    "name, kind",
+    [
+        ("chen2009_mu", MuController),
+        ("chen2009_quasi_pd", QuasiPDController),
+        ("chen2009_classical_pd", ClassicalPDController),
+    ],
+)
+def test_flight_controller_takes_the_spacecraft_dipole_limit(name, kind):
+    def weaker_torquers(document):
+        document["validation"]["spacecraft"]["max_dipole_A_m2"] = 4.0
+
+    recipe = _recipe(name, weaker_torquers)
+    K, K_z = _paper_K()
+    controller = build_controller(recipe, K, K_z, build_spacecraft(recipe))
+    assert isinstance(controller, kind) and controller.max_dipole_A_m2 == 4.0

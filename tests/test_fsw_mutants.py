@@ -210,6 +210,16 @@ def test_bdot_saturates_each_axis_keeping_the_direction():
     # ΔB/Δt = (4e-6, -2e-6, 1e-6) T/s → m = (-20, 10, -5) A m², scaled by 2/20
     command = bdot.step(_m(B=(8e-7, -4e-7, 2e-7), t_s=0.2, magnetometer_fresh=True))
     np.testing.assert_allclose(command.dipole_B_A_m2, [-2.0, 1.0, -0.5], rtol=1e-12)
+    # the largest axis sets the scale, whichever it is: y, then z
+    for rate_T_s, expected in (
+        ((1e-7, -4e-6, 2e-7), [-0.05, 2.0, -0.1]),  # m = (−0.5, 20, −1) A m²
+        ((2e-7, 1e-7, 8e-6), [-0.05, -0.025, -2.0]),  # m = (−1, −0.5, −40) A m²
+    ):
+        bdot = BdotController(5e6, 2.0)
+        bdot.step(_m(B=(0.0, 0.0, 0.0), t_s=0.0, magnetometer_fresh=True))
+        field = tuple(0.2 * r for r in rate_T_s)
+        command = bdot.step(_m(B=field, t_s=0.2, magnetometer_fresh=True))
+        np.testing.assert_allclose(command.dipole_B_A_m2, expected, rtol=1e-12)
     # exactly at the limit: unchanged (−k ΔB/Δt = (−2, 0, 0))
     bdot = BdotController(5e6, 2.0)
     bdot.step(_m(B=(0.0, 0.0, 0.0), t_s=0.0, magnetometer_fresh=True))
@@ -240,6 +250,13 @@ def test_bdot_wheel_loop_drives_the_wheel_to_its_target(h, torque):
 
 
 # -- allocation ------------------------------------------------------------------------------
+
+
+def test_saturate_preserving_direction_returns_floats():
+    # a dipole given in whole A m² is still a float array (what the truth model reads)
+    for given, limit in (([1, -2, 0], 10.0), ([4, -8, 2], 2.0)):
+        result = saturate_preserving_direction(given, limit)
+        assert result.dtype == np.float64
 
 
 @pytest.mark.parametrize(

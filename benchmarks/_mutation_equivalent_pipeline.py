@@ -9,6 +9,8 @@ _DEFAULT_NONE = (
     "the schema's default of this bound is None (recipes/schema.py, Gate), so a bound the "
     "recipe did not set is skipped before default_applies is read"
 )
+_F = "magrobust.sim.fsw."
+_AT_LIMIT = "> vs >= at exactly the limit: the scale is then limit/largest = 1, the same dipole"
 _ONE_COLON = (
     "no gate message holds a second ': ' (scenario names match [A-Za-z0-9_.-], schema "
     "ScenarioSpec.name; the check lines have none), so split/rsplit at ': ' once, twice or "
@@ -29,6 +31,18 @@ EQUIVALENT: dict[str, str] = {
     },
     "magrobust.pipeline.validation.x_build_scenario__mutmut_26": (
         "InitialState normalizes q_BO: (2, 0, 0, 0) becomes (1, 0, 0, 0)"
+    ),
+    _F + "allocation.x_saturate_preserving_direction__mutmut_13": _AT_LIMIT,
+    _F + "basic.xǁBdotControllerǁstep__mutmut_30": _AT_LIMIT,
+    _F + "basic.xǁZeroControllerǁstep__mutmut_4": "Command's wheel torque defaults to 0.0",
+    **{
+        _F + f"basic.xǁBdotControllerǁreset__mutmut_{k}": (
+            "_previous_t_s is read only once _previous_B_T is set, and the two are set together"
+        )
+        for k in (2, 3)
+    },
+    _F + "sequence.xǁRecoverySequenceǁreset__mutmut_4": (
+        "_started is only read as `not self._started`: None acts as False"
     ),
     "magrobust.report.html.x_render_html__mutmut_55": (
         "jinja2's PackageLoader.get_source does not read its environment argument"

@@ -840,6 +840,7 @@ def test_sequence_spin_up_ends_within_the_tolerance_of_the_bias():
     # 1 % of 0.4 N m s is 0.004: h = 0.3959 is outside, 0.3961 inside
     command = _tick(sequence, 0, h=0.3959)
     assert sequence.phase == "spin_up" and np.all(command.dipole_B_A_m2 == 0.0)
+    assert command.dipole_B_A_m2.shape == (3,)
     # the wheel loop: 0.2 × (0.4 − 0.3959) = 8.2e-4 N m (below the 0.01 limit)
     assert command.wheel_torque_N_m == pytest.approx(0.2 * 0.0041, rel=1e-9)
     command = _tick(sequence, 1, h=0.3961)
@@ -884,10 +885,11 @@ def test_sequence_acquisition_after_the_dwell_below_the_transverse_rate():
     command = _tick(sequence, 15, w=slow)  # 9 s below: not yet
     assert sequence.phase == "detumble"
     np.testing.assert_array_equal(command.dipole_B_A_m2, np.full(3, 2.0))
-    command = _tick(sequence, 16, w=slow)  # 10 s: exactly the dwell
+    command = _tick(sequence, 16, w=slow, h=0.39)  # 10 s: exactly the dwell
     assert sequence.phase == "acquisition" and sequence.switch_times_s["acquisition"] == 16.0
     np.testing.assert_array_equal(command.dipole_B_A_m2, np.full(3, 1.0))
-    assert command.wheel_torque_N_m == 0.0  # h at the bias, and the inner 123 N m replaced
+    # the sequence's wheel loop, 0.2 × (0.4 − 0.39), replaces the inner controller's 123 N m
+    assert command.wheel_torque_N_m == pytest.approx(0.002, rel=1e-9)
     assert acquisition.resets == 2
     # it never goes back, whatever the rate
     command = _tick(sequence, 17, w=fast, h=0.0)

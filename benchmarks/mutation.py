@@ -37,6 +37,11 @@ TARGETS = {
         "tests/test_fsw_controllers.py",
         "tests/test_feedback_linearization.py",
         "tests/test_fsw_mutants.py",
+        # the property tests (2-6 s each) exercise the compiled kernels, which mutmut does
+        # not mutate; the Python code they reach is checked by the others
+        "-k",
+        "not never_emit_nan and not perpendicular_torque and not nearly_parallel "
+        "and not keeps_the_direction and not follows_ydd_equals_v",
     ],
     "pipeline/gate.py": [
         "tests/test_gate.py",

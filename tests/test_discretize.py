@@ -232,6 +232,15 @@ def test_matched_realizes_a_non_minimal_statespace_minimally():
     np.testing.assert_allclose(Kd.poles(), [e], rtol=1e-9)
 
 
+def test_matched_refuses_to_drop_an_unstable_hidden_mode():
+    # x1' = x1 (unstable, uncontrollable: B = [0, 1]ᵀ), x2' = -2 x2 + u, y = x1 + x2: the
+    # transfer function is 1/(s+2), and a matched K(z) of it would lose the mode at +1.
+    sys = ct.ss([[1.0, 0.0], [0.0, -2.0]], [[0.0], [1.0]], [[1.0, 1.0]], [[0.0]])
+    with pytest.raises(InvalidInputError, match=r"eigenvalues 1\+0j.*'zoh' or 'tustin'"):
+        c2d(sys, TS, "matched")
+    assert c2d(sys, TS, "zoh").nstates == 2  # the state-space methods keep it
+
+
 def test_matched_integrator_and_static_gain():
     # 1/s: pole z = 1, relative degree 1 (no z = -1 zero), gain matched at s0 = 0.1/Ts
     # = 1 rad/s: K(z) = (e^{Ts} - 1)/(z - 1) (matched pole-zero, Franklin-Powell-Workman 6.3.2)

@@ -44,6 +44,7 @@ import scipy.linalg as sla
 import scipy.signal as sig
 
 from magrobust.errors import InvalidInputError
+from magrobust.lti.plant_checks import keeps_eigenvalues, unsafe_eigenvalues
 
 __all__ = ["C2D_METHODS", "D2C_METHODS", "c2d", "d2c"]
 
@@ -167,12 +168,30 @@ def c2d(sys, Ts, method: str = "zoh", *, prewarp_rad_s=None):
     return _rebuild(sys, Ad, Bd, Cd, Dd, Ts, keep_states=True)
 
 
+def _refuse_unstable_hidden_modes(sys: ct.StateSpace) -> None:
+    """Matched mapping works on the transfer function, which has no hidden modes.
+
+    An unstable uncontrollable or unobservable mode of a controller stays in the closed loop,
+    so dropping it would hide an instability: refuse instead.
+    """
+    unsafe = unsafe_eigenvalues(np.asarray(sys.A, dtype=float))
+    if unsafe.size and not keeps_eigenvalues(unsafe, sys.minreal().A):
+        modes = ", ".join(f"{complex(e):.6g}" for e in unsafe)
+        raise InvalidInputError(
+            "c2d method 'matched' maps the transfer function, which loses a mode of this "
+            f"realization on or right of the imaginary axis (eigenvalues {modes}); use 'zoh' or "
+            "'tustin', which keep every state."
+        )
+
+
 def _c2d_matched(sys, Ts: float):
     if sys.ninputs != 1 or sys.noutputs != 1:
         raise InvalidInputError(
             f"c2d method 'matched' needs a SISO system, got {sys.noutputs} outputs and "
             f"{sys.ninputs} inputs."
         )
+    if isinstance(sys, ct.StateSpace):
+        _refuse_unstable_hidden_modes(sys)
     tf_sys = sys if isinstance(sys, ct.TransferFunction) else ct.tf(sys)
     tf_sys = tf_sys.minreal() if isinstance(sys, ct.StateSpace) else tf_sys
     zeros_s = np.atleast_1d(tf_sys.zeros())

@@ -203,7 +203,7 @@ def _simulate(args) -> int:
         force=args.force,
     )
     _print_summary(run)
-    return EXIT_OK
+    return EXIT_OK if run.gate.passed else EXIT_FAILED
 
 
 def _report(args) -> int:
@@ -226,13 +226,17 @@ def _schema(args) -> int:
 
 
 def _compare(args) -> int:
+    from magrobust.pipeline.output import check_files_free, record_files
     from magrobust.report import load_summary, write_comparison
     from magrobust.report.compare import comparison_rows
 
     summaries = [load_summary(folder) for folder in args.folders]
     _print_comparison(comparison_rows(summaries))
     if args.out is not None:
+        names = ["compare.html"] + ([] if args.no_pdf else ["compare.pdf"])
+        check_files_free(args.out, names)
         files = write_comparison(args.folders, args.out, pdf=not args.no_pdf)
+        record_files(args.out, names)
         print(f"comparison written to {files.html.parent}")
     return EXIT_OK
 

@@ -207,6 +207,13 @@ def test_report_and_compare_commands(flagship_reports, tmp_path, capsys):
     assert (tmp_path / "compare.html").exists()
     assert main(["report", str(tmp_path / "missing")]) == 2
     assert "not a magrobust report folder" in capsys.readouterr().err
+    # its own compare.html is replaced; one the user wrote (or edited) is refused, kept intact
+    args = ["compare", str(folder), "--out", str(tmp_path), "--no-pdf"]
+    assert main(args) == 0
+    (tmp_path / "compare.html").write_text("my notes", encoding="utf-8")
+    assert main(args) == 2
+    assert "compare.html exists and magrobust did not write it" in capsys.readouterr().err
+    assert (tmp_path / "compare.html").read_text(encoding="utf-8") == "my notes"
 
 
 # -- simulate, report, design's exit code, error paths ------------------------------------
@@ -247,6 +254,14 @@ def test_simulate_runs_the_validation_and_writes_the_folder(tmp_path, capsys):
     assert main(["simulate", str(DESIGNS / "cubesat_pid.yaml"), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "validation: the recipe has no scenarios" in err
+
+
+def test_simulate_exits_1_when_the_simulation_gate_fails(tmp_path):
+    # as in test_design_exits_1_when_the_gate_fails: the quick run recovers after ~1 h > 100 s
+    recipe = _quasi_pd_copy(tmp_path, gate="  simulations: {recovery_time_s_max: 100.0}\n")
+    out = tmp_path / "sim"
+    assert main(["simulate", str(recipe), "--quick", "--out", str(out), "--no-progress"]) == 1
+    assert json.loads((out / "summary.json").read_text())["gate"]["passed"] is False
 
 
 def test_report_rerenders_the_folder_with_the_gate_verdict(quasi_pd_folder, capsys):

@@ -44,9 +44,11 @@ from magrobust.recipes.schema import MANIFEST_FILE
 
 __all__ = [
     "MANIFEST_FILE",
+    "check_files_free",
     "check_out_dir",
     "load_design_run",
     "read_manifest",
+    "record_files",
     "render_report",
     "write_outputs",
 ]
@@ -92,11 +94,12 @@ def _sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def _write_manifest(folder: Path) -> None:
-    files = {}
-    for path in sorted(folder.rglob("*")):
-        if path.is_file() and path.name != MANIFEST_FILE:
-            files[path.relative_to(folder).as_posix()] = _sha256(path)
+def _write_manifest(folder: Path, files: dict[str, str] | None = None) -> None:
+    if files is None:
+        files = {}
+        for path in sorted(folder.rglob("*")):
+            if path.is_file() and path.name != MANIFEST_FILE:
+                files[path.relative_to(folder).as_posix()] = _sha256(path)
     document = {"format": _MANIFEST_FORMAT, "tool": "magrobust", "files": files}
     (folder / MANIFEST_FILE).write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
 
@@ -156,6 +159,34 @@ def _survey(folder: Path, manifest: dict[str, str] | None) -> tuple[list[str], l
 def _listed(paths: list[str], limit: int = 5) -> str:
     shown = ", ".join(paths[:limit])
     return shown + (f" and {len(paths) - limit} more" if len(paths) > limit else "")
+
+
+def check_files_free(folder, names) -> None:
+    """Refuse when a file ``names`` would replace in ``folder`` is not one magrobust wrote.
+
+    For outputs written beside other files (``magrobust compare --out``): a file of that name
+    is replaced only when the folder's manifest lists it unchanged.
+    """
+    folder = Path(folder)
+    manifest = read_manifest(folder) or {}
+    for name in names:
+        path = folder / name
+        if not (path.exists() or path.is_symlink()):
+            continue
+        ours = name in manifest and path.is_file() and not path.is_symlink()
+        if not (ours and _sha256(path) == manifest[name]):
+            raise InvalidInputError(
+                f"--out {folder}: {name} exists and magrobust did not write it (or it was "
+                "changed since); move it away or choose another --out"
+            )
+
+
+def record_files(folder, names) -> None:
+    """Add ``names`` (files just written into ``folder``) to the folder's manifest."""
+    folder = Path(folder)
+    files = read_manifest(folder) or {}
+    files.update({name: _sha256(folder / name) for name in names if (folder / name).is_file()})
+    _write_manifest(folder, files)
 
 
 # -- where a report may go ------------------------------------------------------------------

@@ -41,6 +41,15 @@ EQUIVALENT: dict[str, str] = {
         )
         for k in (2, 3)
     },
+    **{
+        _F + f"feedback_linearization.x_linearizing_torque__mutmut_{k}": (
+            "for numbers (int, float, bool) v − α is float64 whatever asarray's dtype"
+        )
+        for k in (10, 12)
+    },
+    _F + "pd.xǁClassicalPDControllerǁreset__mutmut_3": (
+        "the workspace has 11 floats, so [8:12] is the same slice as [8:11]"
+    ),
     _F + "sequence.xǁRecoverySequenceǁreset__mutmut_4": (
         "_started is only read as `not self._started`: None acts as False"
     ),

@@ -934,3 +934,29 @@ def test_sequence_wheel_torque_saturates_and_never_is_nan():
     assert _tick(sequence, 1, h=0.43).wheel_torque_N_m == pytest.approx(-0.03)
     assert _tick(sequence, 2, h=0.5).wheel_torque_N_m == pytest.approx(-0.05)
     assert _tick(sequence, 3, h=math.nan).wheel_torque_N_m == 0.0
+
+
+def test_small_positive_values_are_accepted():
+    # "positive" means > 0: values below 1 in every unit are valid settings
+    bdot = BdotController(0.5, 0.25)
+    assert (bdot.gain, bdot.max_dipole_A_m2) == (0.5, 0.25)
+    quasi = QuasiPDController(0.5, 0.25, max_dipole_A_m2=0.125)
+    assert (quasi.zeta, quasi.omega_n_rad_s, quasi.max_dipole_A_m2) == (0.5, 0.25, 0.125)
+    pd = ClassicalPDController(0.5, 0.25, 0.125)
+    assert (pd.kp[0], pd.kd[0], pd.max_dipole_A_m2) == (0.5, 0.25, 0.125)
+    mu = MuController(control_period_s=0.1, max_dipole_A_m2=0.5)
+    assert mu.max_dipole_A_m2 == 0.5
+    model = FeedbackLinearizationModel((0.5, 0.25, 0.5), 0.0, 0.01)
+    assert model.principal_inertia_kg_m2 == (0.5, 0.25, 0.5) and model.min_abs_q0 == 0.01
+    sequence = RecoverySequence(
+        quasi,
+        wheel_nominal_momentum_N_m_s=0.5,
+        wheel_gain_per_s=0.5,
+        max_wheel_torque_N_m=0.5,
+        spin_up_tolerance=0.5,
+        detumble_rate_threshold_rad_s=0.5,
+        max_detumble_s=0.5,
+    )
+    assert (sequence.wheel_gain, sequence.max_wheel_torque) == (0.5, 0.5)
+    assert (sequence.spin_up_tolerance, sequence.rate_threshold) == (0.5, 0.5)
+    assert (sequence.max_detumble_s, sequence.wheel_nominal) == (0.5, 0.5)

@@ -11,6 +11,11 @@ _DEFAULT_NONE = (
 )
 _F = "magrobust.sim.fsw."
 _AT_LIMIT = "> vs >= at exactly the limit: the scale is then limit/largest = 1, the same dipole"
+_ANY_NUMBER = (
+    "asarray without dtype=float: integer or bool input reaches the compiled kernels as int64, "
+    "which numba compiles too, and every result is float arithmetic (a division, a float "
+    "weight) with the same value"
+)
 _ONE_COLON = (
     "no gate message holds a second ': ' (scenario names match [A-Za-z0-9_.-], schema "
     "ScenarioSpec.name; the check lines have none), so split/rsplit at ': ' once, twice or "
@@ -47,6 +52,14 @@ EQUIVALENT: dict[str, str] = {
         )
         for k in (10, 12)
     },
+    **{_F + f"allocation.x_dipole_from_torque__mutmut_{k}": _ANY_NUMBER for k in (4, 6, 9, 11)},
+    **{
+        _F + f"feedback_linearization.x__split_state__mutmut_{k}": _ANY_NUMBER
+        for k in (3, 5, 15, 17)
+    },
+    _F + "feedback_linearization.x_feedback_linearization_terms__mutmut_46": (
+        "output_derivatives returns 9 values, so terms[6:10] is terms[6:9]"
+    ),
     _F + "pd.xǁClassicalPDControllerǁreset__mutmut_3": (
         "the workspace has 11 floats, so [8:12] is the same slice as [8:11]"
     ),

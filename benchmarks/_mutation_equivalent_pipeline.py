@@ -39,7 +39,14 @@ EQUIVALENT: dict[str, str] = {
     ),
     _F + "allocation.x_saturate_preserving_direction__mutmut_13": _AT_LIMIT,
     _F + "basic.xǁBdotControllerǁstep__mutmut_30": _AT_LIMIT,
-    _F + "basic.xǁZeroControllerǁstep__mutmut_4": "Command's wheel torque defaults to 0.0",
+    **{
+        _F + name: "Command's wheel torque defaults to 0.0"
+        for name in (
+            "basic.xǁZeroControllerǁstep__mutmut_4",
+            "pd.xǁClassicalPDControllerǁstep__mutmut_5",
+            "pd.xǁClassicalPDControllerǁstep__mutmut_21",
+        )
+    },
     **{
         _F + f"basic.xǁBdotControllerǁreset__mutmut_{k}": (
             "_previous_t_s is read only once _previous_B_T is set, and the two are set together"

@@ -960,3 +960,26 @@ def test_small_positive_values_are_accepted():
     assert (sequence.wheel_gain, sequence.max_wheel_torque) == (0.5, 0.5)
     assert (sequence.spin_up_tolerance, sequence.rate_threshold) == (0.5, 0.5)
     assert (sequence.max_detumble_s, sequence.wheel_nominal) == (0.5, 0.5)
+
+
+def test_pd_names_the_bad_gain_and_commands_no_wheel_torque():
+    for arguments, message in (
+        ((0.0, 1.0), "kp_N_m must be positive and finite (got 0.0)."),
+        ((1.0, -2.0), "kd_N_m_s must be positive and finite (got -2.0)."),
+    ):
+        with pytest.raises(InvalidInputError) as caught:
+            ClassicalPDController(*arguments)
+        assert str(caught.value) == message
+    with pytest.raises(InvalidInputError) as caught:
+        ClassicalPDController.matched(0.5, 0.1, (1.0, 0.0, 1.0))
+    assert str(caught.value) == (
+        "principal_inertia_kg_m2 must be positive and finite (got (1.0, 0.0, 1.0))."
+    )
+    # the PD drives the torquers only; its wheel command is zero on every tick
+    pd = ClassicalPDController(1.0, 2.0)
+    active = pd.step(_m((0.9, 0.3, -0.2, 0.2), (1e-3, 0.0, 0.0)))
+    assert active.wheel_torque_N_m == 0.0 and np.any(active.dipole_B_A_m2 != 0.0)
+    inactive = pd.step(_m((0.9, 0.3, -0.2, 0.2), torquers_active=False))
+    assert inactive.dipole_B_A_m2.shape == (3,) and inactive.wheel_torque_N_m == 0.0
+    # dipole_from_torque takes a limit below 1 A m² too: (0, −5, 0) cut to (0, −0.5, 0)
+    np.testing.assert_allclose(dipole_from_torque([0, 0, 1e-4], [2e-5, 0, 0], 0.5), [0, -0.5, 0])

@@ -67,6 +67,19 @@ EQUIVALENT: dict[str, str] = {
     _F + "feedback_linearization.x_feedback_linearization_terms__mutmut_46": (
         "output_derivatives returns 9 values, so terms[6:10] is terms[6:9]"
     ),
+    **{
+        _F + f"lti_controller.x_chen2009_paper_controller__mutmut_{k}": (
+            "one factor with timebase None in series with dt = 0.1 factors: python-control "
+            "0.10 gives the cascade dt = 0.1, the same system"
+        )
+        for k in (10, 40)
+    },
+    **{
+        _F + f"lti_controller.x_chen2009_paper_controller__mutmut_{k}": (
+            "zip's strict only matters for unequal lengths; the 4 zeros and poles[:4] are equal"
+        )
+        for k in (25, 28, 34)
+    },
     _F + "pd.xǁClassicalPDControllerǁreset__mutmut_3": (
         "the workspace has 11 floats, so [8:12] is the same slice as [8:11]"
     ),

@@ -45,6 +45,8 @@ EQUIVALENT: dict[str, str] = {
             "basic.xǁZeroControllerǁstep__mutmut_4",
             "pd.xǁClassicalPDControllerǁstep__mutmut_5",
             "pd.xǁClassicalPDControllerǁstep__mutmut_21",
+            "lti_controller.xǁMuControllerǁstep__mutmut_12",
+            "lti_controller.xǁMuControllerǁstep__mutmut_19",
         )
     },
     **{
@@ -80,6 +82,9 @@ EQUIVALENT: dict[str, str] = {
         )
         for k in (25, 28, 34)
     },
+    _F + "lti_controller.xǁMuControllerǁstep__mutmut_3": (
+        "> vs >= at periods exactly 1e-9 s apart (measure zero)"
+    ),
     _F + "pd.xǁClassicalPDControllerǁreset__mutmut_3": (
         "the workspace has 11 floats, so [8:12] is the same slice as [8:11]"
     ),

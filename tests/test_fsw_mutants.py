@@ -983,3 +983,17 @@ def test_pd_names_the_bad_gain_and_commands_no_wheel_torque():
     assert inactive.dipole_B_A_m2.shape == (3,) and inactive.wheel_torque_N_m == 0.0
     # dipole_from_torque takes a limit below 1 A m² too: (0, −5, 0) cut to (0, −0.5, 0)
     np.testing.assert_allclose(dipole_from_torque([0, 0, 1e-4], [2e-5, 0, 0], 0.5), [0, -0.5, 0])
+
+
+def test_mu_controller_keeps_its_options_and_commands_no_wheel_torque():
+    K = control.tf([1.0, -0.3], [1.0, -1.2, 0.35], dt=0.1)
+    given = MuController(K, realization="as_given")
+    np.testing.assert_array_equal(given.realization.A, control.ss(K).A)
+    model = FeedbackLinearizationModel(bias_momentum_N_m_s=-0.4)
+    mu = MuController(K, model=model, min_field_T=5e-6, max_dipole_A_m2=3.0)
+    assert (mu.model, mu.min_field_T, mu.max_dipole_A_m2) == (model, 5e-6, 3.0)
+    q = quaternion_normalize([0.9, 0.2, -0.1, 0.3])
+    inactive = mu.step(_m(q, torquers_active=False))
+    assert inactive.dipole_B_A_m2.shape == (3,) and inactive.wheel_torque_N_m == 0.0
+    active = mu.step(_m(q, torquers_active=True))
+    assert np.any(active.dipole_B_A_m2 != 0.0) and active.wheel_torque_N_m == 0.0

@@ -85,6 +85,13 @@ EQUIVALENT: dict[str, str] = {
     _F + "lti_controller.xǁMuControllerǁstep__mutmut_3": (
         "> vs >= at periods exactly 1e-9 s apart (measure zero)"
     ),
+    _F + "lti_controller.x_discrete_siso_matrices__mutmut_29": (
+        "math.isclose's default rel_tol is 1e-9, the value given"
+    ),
+    _F + "lti_controller.x_discrete_siso_matrices__mutmut_46": (
+        "flight_realization of a static K (0 states) returns it unchanged (checked: A 0×0, "
+        "same D and dt)"
+    ),
     _F + "pd.xǁClassicalPDControllerǁreset__mutmut_3": (
         "the workspace has 11 floats, so [8:12] is the same slice as [8:11]"
     ),

@@ -997,3 +997,10 @@ def test_mu_controller_keeps_its_options_and_commands_no_wheel_torque():
     assert inactive.dipole_B_A_m2.shape == (3,) and inactive.wheel_torque_N_m == 0.0
     active = mu.step(_m(q, torquers_active=True))
     assert np.any(active.dipole_B_A_m2 != 0.0) and active.wheel_torque_N_m == 0.0
+
+
+def test_discrete_siso_matrices_refuses_an_unspecified_timebase():
+    # python-control's dt = None (timebase not given) is not a discrete K(z)
+    with pytest.raises(InvalidInputError) as caught:
+        discrete_siso_matrices(control.tf([1.0], [1.0, -0.5], None))
+    assert str(caught.value) == "K must be discrete-time; discretize it first (magrobust.c2d)."

@@ -47,6 +47,8 @@ EQUIVALENT: dict[str, str] = {
             "pd.xǁClassicalPDControllerǁstep__mutmut_21",
             "lti_controller.xǁMuControllerǁstep__mutmut_12",
             "lti_controller.xǁMuControllerǁstep__mutmut_19",
+            "quasi_pd.xǁQuasiPDControllerǁstep__mutmut_5",
+            "quasi_pd.xǁQuasiPDControllerǁstep__mutmut_10",
         )
     },
     **{

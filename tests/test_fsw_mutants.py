@@ -1004,3 +1004,11 @@ def test_discrete_siso_matrices_refuses_an_unspecified_timebase():
     with pytest.raises(InvalidInputError) as caught:
         discrete_siso_matrices(control.tf([1.0], [1.0, -0.5], None))
     assert str(caught.value) == "K must be discrete-time; discretize it first (magrobust.c2d)."
+
+
+def test_quasi_pd_refuses_a_zero_frequency_and_keeps_its_model():
+    with pytest.raises(InvalidInputError) as caught:
+        QuasiPDController(omega_n_rad_s=0.0)
+    assert str(caught.value) == "omega_n_rad_s must be positive (got 0.0)."
+    model = FeedbackLinearizationModel(bias_momentum_N_m_s=-0.4)
+    assert QuasiPDController(model=model).model is model

@@ -38,7 +38,7 @@ from magrobust.lti.norms import as_statespace, hinfnorm
 from magrobust.synthesis import hinf_lmi_bound
 from magrobust.synthesis.hinf_lmi import lmi_synthesis
 from magrobust.synthesis.hinf_regularized import regularized_synthesis
-from magrobust.synthesis.hinf_result import HinfResult
+from magrobust.synthesis.hinf_result import HinfResult, VerifiedController
 from magrobust.synthesis.hinf_riccati import balanced, riccati_synthesis
 
 __all__ = ["HinfResult", "hinfsyn", "plant_and_channels"]
@@ -47,7 +47,9 @@ _METHODS = ("auto", "riccati", "regularized", "lmi")
 _LMI_MAX_STATES = 12  # singular "auto" problems also try the (slower) LMI controller up to here
 _GAP_NOTE = 0.01
 _SINGULAR_BACKOFF = 0.002
-_PROOF_MAX_STATES = 16
+_PROOF_MAX_STATES = 12  # the proof's SDP costs ~n⁶ (seconds per level at 20 states)
+_SDP_TIME_LIMIT_S = 2.0  # per Clarabel solve of the projected LMIs (a bounded-time check)
+_PROOF_BUDGET_S = 3.0  # no new proof level after this
 
 
 def plant_and_channels(P, nmeas, ncon):
@@ -112,8 +114,8 @@ def hinfsyn(
     cross_check : bool
         Also solve with the other method and record its γ in ``cross_check_gamma``.
     prove_lower_bound : bool, optional
-        Prove ``gamma_bounds[0]`` with the projected H∞ LMIs (up to 8 SDP solves).  By
-        default only for plants of at most 16 states, where the SDPs are cheap (the D-K
+        Prove ``gamma_bounds[0]`` with the projected H∞ LMIs (up to 10 SDP solves).  By
+        default only for plants of at most 12 states, where the SDPs are cheap (the D-K
         iteration calls hinfsyn on larger D-scaled plants many times and needs no bound);
         without a proof the lower bound is 0 and ``note`` says so.
 
@@ -156,7 +158,9 @@ def hinfsyn(
         prove_lower_bound = P.nstates <= _PROOF_MAX_STATES
     if prove_lower_bound:
         result = _with_lower_bound(result, part, start)
-    result = replace(result, note=_note(result, prove_lower_bound))
+    if result.lmi_optimum is not None and result.lmi_optimum > 0:
+        result = replace(result, lmi_optimum_gap=result.gamma / result.lmi_optimum - 1.0)
+    result = replace(result, note=_note(result, prove_lower_bound, P.nstates))
     if cross_check:
         other = "lmi" if method != "lmi" else ("riccati" if assumptions.regular else "regularized")
         check = hinfsyn(
@@ -180,7 +184,9 @@ def _singular(P, nmeas, ncon, rel_tol, backoff, part):
     if P.nstates <= _LMI_MAX_STATES:
         optimum = _optimum_or_none(part)
         count += 1
-        if best is None or optimum is None or best.gamma > (1.0 + _GAP_NOTE) * optimum:
+        # The LMI controller only where the optimum was solved and is more than 1 % lower
+        # (without an optimum its SDP fails too, at seconds of cost).
+        if best is None or (optimum is not None and best.gamma > (1.0 + _GAP_NOTE) * optimum):
             try:
                 lmi = lmi_synthesis(P, nmeas, ncon, backoff=backoff)
             except SolverError:
@@ -196,15 +202,16 @@ def _singular(P, nmeas, ncon, rel_tol, backoff, part):
 
 def _optimum_or_none(part):
     try:
-        return hinf_lmi_bound.lmi_optimum(part)
+        return hinf_lmi_bound.lmi_optimum(part, time_limit_s=_SDP_TIME_LIMIT_S)
     except SolverError:
         return None
 
 
 def _result(P, nmeas, ncon, best, method, count, assumptions, optimum, upper) -> HinfResult:
-    # The controller may come from a balanced or regularized plant; its loop is with P.
-    closed_loop = P.lft(best.K, nu=ncon, ny=nmeas)
-    norm = hinfnorm(closed_loop)
+    # The controller may come from a balanced or regularized plant; every method verified
+    # its loop with P itself (hinfnorm), which at 60 states costs seconds: reused here.
+    closed_loop = best.closed_loop
+    norm = best.norm if isinstance(best, VerifiedController) else hinfnorm(closed_loop)
     return HinfResult(
         K=best.K,
         gamma=norm.value,
@@ -222,7 +229,9 @@ def _result(P, nmeas, ncon, best, method, count, assumptions, optimum, upper) ->
 
 def _with_lower_bound(result: HinfResult, part, start: float) -> HinfResult:
     start = min(start, result.gamma) if start > 0 else result.gamma
-    bound = hinf_lmi_bound.prove_lower_bound(part, start)
+    bound = hinf_lmi_bound.prove_lower_bound(
+        part, start, time_limit_s=_SDP_TIME_LIMIT_S, budget_s=_PROOF_BUDGET_S
+    )
     return replace(
         result,
         gamma_bounds=(min(bound.value, result.gamma), result.gamma_bounds[1]),
@@ -231,7 +240,7 @@ def _with_lower_bound(result: HinfResult, part, start: float) -> HinfResult:
     )
 
 
-def _note(result: HinfResult, proved: bool) -> str:
+def _note(result: HinfResult, proved: bool, nstates: int) -> str:
     """How far γ is from the LMI optimum and from the proved lower bound, and why."""
     gamma, lower, optimum = result.gamma, result.gamma_bounds[0], result.lmi_optimum
     parts = []
@@ -240,16 +249,34 @@ def _note(result: HinfResult, proved: bool) -> str:
             f"γ is {gamma / optimum - 1:.1%} above the LMI optimum {optimum:.6g} (an SDP solver "
             "output): no controller nearer to it could be reconstructed and verified"
         )
+    elif optimum is not None and gamma < optimum * (1.0 - 1e-6):
+        parts.append(
+            f"the LMI optimum {optimum:.6g} (an SDP solver output) lies above this achieved γ, "
+            "so that solve was inaccurate (a badly scaled SDP); it is no reference here"
+        )
+    elif optimum is None and result.method == "regularized":
+        parts.append(
+            "the LMI optimum was not computed ("
+            + (
+                f"more than {_LMI_MAX_STATES} states: its SDP costs ~n⁶"
+                if nstates > _LMI_MAX_STATES
+                else "Clarabel failed on it"
+            )
+            + "), so how far γ is from the optimum is not known"
+        )
     if not proved:
-        parts.append("no lower bound was proved (prove_lower_bound=False, or more than 16 states)")
+        parts.append(
+            f"no lower bound was proved (prove_lower_bound=False, or more than "
+            f"{_PROOF_MAX_STATES} states)"
+        )
     elif lower == 0:
         parts.append(
-            "no level below γ could be proved infeasible (Clarabel certified none of the "
-            "levels tried), so gamma_bounds[0] is 0"
+            "no level below γ could be proved infeasible (no Farkas certificate of Clarabel "
+            "at the levels tried passed the re-check), so gamma_bounds[0] is 0"
         )
     elif gamma > (1.0 + _GAP_NOTE) * lower:
         parts.append(
-            f"γ is {gamma / lower - 1:.1%} above the proved lower bound {lower:.6g}: Clarabel "
-            "certified infeasibility only that far below, so the optimum lies in between"
+            f"γ is {gamma / lower - 1:.1%} above the proved lower bound {lower:.6g}: "
+            "infeasibility was certified only that far below, so the optimum lies in between"
         )
     return "; ".join(parts)

@@ -35,6 +35,7 @@ from magrobust.synthesis.hinf_result import VerifiedController, verify
 from magrobust.synthesis.hinf_riccati import balanced
 
 _STRICT = 1e-8  # margin that turns the strict LMIs into non-strict ones
+_TIME_LIMIT_S = 3.0  # per SDP: the LMI controller is a bounded-time second opinion
 
 
 def _sym(M):
@@ -144,7 +145,7 @@ def _solve(problem: cp.Problem, stage: str) -> None:
     try:
         with warnings.catch_warnings():  # "inaccurate" solutions are verified afterwards
             warnings.simplefilter("ignore", UserWarning)
-            problem.solve(solver=cp.CLARABEL)
+            problem.solve(solver=cp.CLARABEL, time_limit=_TIME_LIMIT_S)
     except cp.error.SolverError as exc:
         raise SolverError(f"the H∞ LMI ({stage}) could not be solved by Clarabel: {exc}") from exc
     if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):

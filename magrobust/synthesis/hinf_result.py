@@ -52,7 +52,11 @@ class HinfResult:
         when it was solved: an optimizer output, accurate to the solver's tolerance.
     note : str
         When ``gamma`` is more than 1 % above ``lmi_optimum`` or above ``gamma_bounds[0]``
-        (or no lower bound was proved): how far, and why; else ``""``.
+        (or no lower bound was proved, or the LMI optimum was not computed): how far, and
+        why; else ``""``.
+    lmi_optimum_gap : float or None
+        ``gamma / lmi_optimum − 1`` when the LMI optimum was computed (negative when the
+        solver's optimum lies above an achieved γ, i.e. it is inaccurate), else None.
     """
 
     K: control.StateSpace
@@ -68,6 +72,7 @@ class HinfResult:
     lower_bound_proof: str = ""
     lmi_optimum: float | None = None
     note: str = ""
+    lmi_optimum_gap: float | None = None
 
     @property
     def optimality_gap(self) -> float:

@@ -184,26 +184,31 @@ def _clarabel(cones: _Cones, q: np.ndarray, time_limit_s: float | None):
     return solver.solve()
 
 
-def certificate_holds(cones: _Cones, z: np.ndarray) -> bool:
-    """Re-check a Farkas certificate z of {x : b − A x ∈ K} (see the module docstring)."""
+def corrected_certificate(cones: _Cones, z: np.ndarray) -> np.ndarray | None:
+    """The Farkas certificate z of {x : b − A x ∈ K}, re-checked, or None.
+
+    The least-squares correction removes Aᵀz (the part of Σ⟨Z_i, M_i⟩ that would depend on
+    x); then each Z_i must be PSD to ``_PSD_TOL`` of its norm and bᵀz < −``_GAP_TOL``·‖b‖‖z‖.
+    """
     z = np.asarray(z, dtype=float)
     if not np.all(np.isfinite(z)):
-        return False
+        return None
     A = cones.A
-    # The least-squares correction removes Aᵀz (the part that would depend on x).
     correction, *_ = np.linalg.lstsq(A.T, A.T @ z, rcond=None)
     z = z - correction
     scale = np.linalg.norm(z)
     if scale == 0 or not np.linalg.norm(A.T @ z) <= 1e-9 * scale * max(np.linalg.norm(A), 1):
-        return False
+        return None
     offset = 0
     for d in cones.dims:
         size = d * (d + 1) // 2
         Z = smat(z[offset : offset + size], d)
         offset += size
-        if np.linalg.eigvalsh(Z)[0] < -_PSD_TOL * max(np.linalg.norm(Z, 2), 1e-300) - 0.0:
-            return False
-    return bool(cones.b @ z < -_GAP_TOL * np.linalg.norm(cones.b) * scale)
+        if np.linalg.eigvalsh(Z)[0] < -_PSD_TOL * max(np.linalg.norm(Z, 2), 1e-300):
+            return None
+    if not cones.b @ z < -_GAP_TOL * np.linalg.norm(cones.b) * scale:
+        return None
+    return z
 
 
 def lmi_optimum(part: PlantPartition, time_limit_s: float | None = None) -> float:
@@ -221,13 +226,20 @@ def lmi_optimum(part: PlantPartition, time_limit_s: float | None = None) -> floa
     return float(solution.x[-1])
 
 
-def prove_level(part: PlantPartition, level: float, time_limit_s: float | None = None) -> bool:
-    """Whether the relaxed projected LMIs at γ = level are proved infeasible (re-checked)."""
+def infeasibility_certificate(part: PlantPartition, level: float, time_limit_s=None):
+    """``(cones, z)``: the relaxed projected LMIs at γ = level and a re-checked Farkas
+    certificate of their infeasibility (see the module docstring), or None."""
     cones = _projected_cones(part, level, _RELAX * _data_scale(part))
     solution = _clarabel(cones, np.zeros(cones.A.shape[1]), time_limit_s)
     if str(solution.status) not in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
-        return False
-    return certificate_holds(cones, np.asarray(solution.z))
+        return None
+    z = corrected_certificate(cones, np.asarray(solution.z))
+    return None if z is None else (cones, z)
+
+
+def prove_level(part: PlantPartition, level: float, time_limit_s: float | None = None) -> bool:
+    """Whether the relaxed projected LMIs at γ = level are proved infeasible (re-checked)."""
+    return infeasibility_certificate(part, level, time_limit_s) is not None
 
 
 def prove_lower_bound(

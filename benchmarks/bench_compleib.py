@@ -1,13 +1,14 @@
 """COMPleib benchmark of hinfsyn (issue 13 B.3): γ beside the LMI optimum, bounds, time.
 
 Run:  PYTHONPATH=. python benchmarks/bench_compleib.py [--data FILE] [--names AC1 NN3 ...]
-      [--max-states 60] [--jobs 2] [--timeout 120] [--lmi-timeout 120] [--no-reference]
-      [--prove] [--python-control]
+      [--max-states 60] [--jobs 2] [--timeout 120] [--lmi-timeout 60] [--lmi-max-states 30]
+      [--no-reference] [--prove] [--python-control]
 
 ``--data`` defaults to ``$MAGROBUST_COMPLEIB`` or the repository copy
 ``tests/data/compleib/compleib_v1.1_nx60.json`` (111 plants, nx ≤ 60).  Each plant runs in
 its own process (``--jobs`` at a time; killed after ``--timeout`` s of hinfsyn, the
-reference after ``--lmi-timeout`` s more).  One row per plant: states, regular or singular,
+reference after ``--lmi-timeout`` s more, which is also Clarabel's time limit for it; the
+reference only up to ``--lmi-max-states``).  One row per plant: states, regular or singular,
 magrobust's γ (the verified closed-loop norm) and where its loop peaks, the reference γ
 (the LMI optimum: projected Gahinet–Apkarian LMIs, Clarabel, an optimizer output, timed
 apart from hinfsyn; with ``--python-control`` also python-control 0.10 ``hinfsyn``, SLICOT
@@ -23,6 +24,8 @@ import argparse
 import multiprocessing as mp
 import os
 import queue
+import signal
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -35,7 +38,7 @@ TIME_TARGET_S = 10.0
 GAP_TARGET = 0.01
 
 
-def _worker(path, name, reference, prove, python_control, out):
+def _worker(path, name, reference, prove, python_control, lmi_max_states, lmi_time_limit, out):
     """hinfsyn on one plant (row part 1), then the references (row part 2), to ``out``."""
     warnings.simplefilter("ignore")
     import control
@@ -72,8 +75,10 @@ def _worker(path, name, reference, prove, python_control, out):
     refs = {}
     t0 = time.perf_counter()
     try:
+        if P.nstates > lmi_max_states:
+            raise ValueError("not computed")
         part = PlantPartition.from_statespace(balanced(P), ny, nu)
-        refs["lmi_opt"] = lmi_optimum(part)
+        refs["lmi_opt"] = lmi_optimum(part, time_limit_s=lmi_time_limit)
     except Exception:
         refs["lmi_opt"] = np.nan
     refs["lmi_time_s"] = time.perf_counter() - t0
@@ -101,13 +106,31 @@ def run_all(args, names, nstates):
     ctx = mp.get_context("spawn")
     pending = list(names)
     running = {}
+    try:
+        yield from _schedule(args, ctx, pending, running, nstates)
+    finally:  # interrupted (SIGINT, SIGTERM): leave no worker behind
+        for task in running.values():
+            if task["proc"].is_alive():
+                task["proc"].kill()
+
+
+def _schedule(args, ctx, pending, running, nstates):
     while pending or running:
         while pending and len(running) < args.jobs:
             name = pending.pop(0)
             q = ctx.Queue()
             proc = ctx.Process(
                 target=_worker,
-                args=(args.data, name, not args.no_reference, args.prove, args.python_control, q),
+                args=(
+                    args.data,
+                    name,
+                    not args.no_reference,
+                    args.prove,
+                    args.python_control,
+                    args.lmi_max_states,
+                    args.lmi_timeout,
+                    q,
+                ),
                 daemon=True,
             )
             proc.start()
@@ -215,7 +238,13 @@ def main():
     parser.add_argument("--jobs", type=int, default=1, help="plants run at once (processes)")
     parser.add_argument("--timeout", type=float, default=120.0, help="s of hinfsyn per plant")
     parser.add_argument(
-        "--lmi-timeout", type=float, default=120.0, help="s more for the LMI optimum reference"
+        "--lmi-timeout", type=float, default=60.0, help="s more for the LMI optimum reference"
+    )
+    parser.add_argument(
+        "--lmi-max-states",
+        type=int,
+        default=30,
+        help="the LMI optimum reference only up to this many states (its SDP costs ~n⁶)",
     )
     parser.add_argument("--no-reference", action="store_true")
     parser.add_argument(
@@ -227,6 +256,7 @@ def main():
         "--prove", action="store_true", default=None, help="prove lower bounds on every plant"
     )
     args = parser.parse_args()
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     from magrobust.lti.assumptions import check_hinf_assumptions
     from magrobust.synthesis.hinf_compleib import load_compleib
 

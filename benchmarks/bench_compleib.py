@@ -8,7 +8,9 @@ Run:  PYTHONPATH=. python benchmarks/bench_compleib.py [--data FILE] [--names AC
 ``tests/data/compleib/compleib_v1.1_nx60.json`` (111 plants, nx ≤ 60).  Each plant runs in
 its own process (``--jobs`` at a time; killed after ``--timeout`` s of hinfsyn, the
 reference after ``--lmi-timeout`` s more, which is also Clarabel's time limit for it; the
-reference only up to ``--lmi-max-states``).  One row per plant: states, regular or singular,
+reference only up to ``--lmi-max-states``; the clock starts when the worker starts
+hinfsyn).  Time is wall time (on a shared machine it includes waiting for a core) and the
+worker's CPU time.  One row per plant: states, regular or singular,
 magrobust's γ (the verified closed-loop norm) and where its loop peaks, the reference γ
 (the LMI optimum: projected Gahinet–Apkarian LMIs, Clarabel, an optimizer output, timed
 apart from hinfsyn; with ``--python-control`` also python-control 0.10 ``hinfsyn``, SLICOT
@@ -53,7 +55,8 @@ def _worker(path, name, reference, prove, python_control, lmi_max_states, lmi_ti
     P, ny, nu = plant.P, plant.nmeas, plant.ncon
     regular = check_hinf_assumptions(P, ny, nu).regular
     row = {"regular": regular}
-    t0 = time.perf_counter()
+    out.put(("started", {}))
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         result = hinfsyn(P, ny, nu, prove_lower_bound=prove)
         row.update(
@@ -69,6 +72,7 @@ def _worker(path, name, reference, prove, python_control, lmi_max_states, lmi_ti
     except Exception as exc:
         row.update(status=type(exc).__name__, error=str(exc)[:200])
     row["time_s"] = time.perf_counter() - t0
+    row["cpu_s"] = time.process_time() - c0
     out.put(("synthesis", row))
     if not reference:
         return
@@ -103,7 +107,9 @@ def _collect(task, row):
 
 def run_all(args, names, nstates):
     """Run the plants ``args.jobs`` at a time; yields finished rows in completion order."""
-    ctx = mp.get_context("spawn")
+    # Forked workers inherit the imported modules (a spawned one spends seconds importing
+    # cvxpy and control, minutes on a loaded machine).
+    ctx = mp.get_context("fork")
     pending = list(names)
     running = {}
     try:
@@ -139,6 +145,7 @@ def _schedule(args, ctx, pending, running, nstates):
                 "queue": q,
                 "start": time.perf_counter(),
                 "stage": None,
+                "started": None,
                 "row": {"name": name, "nx": nstates[name]},
             }
         time.sleep(0.2)
@@ -146,13 +153,16 @@ def _schedule(args, ctx, pending, running, nstates):
             task = running[name]
             row = task["row"]
             _collect(task, row)
-            elapsed = time.perf_counter() - task["start"]
+            now = time.perf_counter()
+            if task["stage"] == "started" and task["started"] is None:
+                task["started"] = now
+            elapsed = now - (task["started"] or task["start"])
             done = not task["proc"].is_alive()
             if done:
                 task["proc"].join()
                 _collect(task, row)
-            elif task["stage"] is None and elapsed > args.timeout:
-                row.update(status="timeout", time_s=elapsed)
+            elif task["stage"] in (None, "started") and elapsed > args.timeout:
+                row.update(status="timeout", time_s=elapsed, cpu_s=np.nan)
                 done = True
             elif elapsed > args.timeout + args.lmi_timeout:
                 done = True
@@ -182,13 +192,15 @@ def format_row(row) -> str:
     return (
         f"{row['name']:8s} {row['nx']:3d} {kind:4s} {row.get('gamma', np.nan):12.6g} "
         f"{row.get('peak', np.nan):9.3g} {row.get('lmi_opt', np.nan):12.6g} "
-        f"{row['ratio']:8.4f} {lower:12.6g} {proof} {gap:8.4f} {row['time_s']:7.2f}  {status}"
+        f"{row['ratio']:8.4f} {lower:12.6g} {proof} {gap:8.4f} {row['time_s']:7.2f} "
+        f"{row.get('cpu_s', np.nan):6.2f}  {status}"
     )
 
 
 HEADER = (
     f"{'plant':8s} {'nx':>3s} {'kind':4s} {'γ hinfsyn':>12s} {'peak r/s':>9s} "
-    f"{'LMI opt':>12s} {'ratio':>8s} {'lower':>12s} {'p'} {'γ/lower':>8s} {'time s':>7s}  status"
+    f"{'LMI opt':>12s} {'ratio':>8s} {'lower':>12s} {'p'} {'γ/lower':>8s} {'time s':>7s} "
+    f"{'cpu s':>6s}  status"
 )
 
 
@@ -215,6 +227,13 @@ def summary(rows, stabilizable) -> list[str]:
         lines.append(
             f"γ / proved lower bound: median {np.median(gaps):.4f}, max {gaps.max():.4f}; "
             f"≤ 1.01: {int(np.sum(gaps <= 1.01))}, ≤ 1.1: {int(np.sum(gaps <= 1.1))}"
+        )
+    cpu = [r for r in rows if np.isfinite(r.get("cpu_s", np.nan))]
+    if cpu:
+        worst_cpu = max(cpu, key=lambda r: r["cpu_s"])
+        lines.append(
+            f"hinfsyn CPU time: worst {worst_cpu['cpu_s']:.1f} s ({worst_cpu['name']}); over "
+            f"{TIME_TARGET_S:.0f} s: {sum(r['cpu_s'] > TIME_TARGET_S for r in cpu)}"
         )
     worst = max(rows, key=lambda r: r["time_s"])
     lines.append(
@@ -256,6 +275,8 @@ def main():
         "--prove", action="store_true", default=None, help="prove lower bounds on every plant"
     )
     args = parser.parse_args()
+    import magrobust.synthesis.hinf  # noqa: F401  (imported once, before the workers fork)
+
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     from magrobust.lti.assumptions import check_hinf_assumptions
     from magrobust.synthesis.hinf_compleib import load_compleib

@@ -51,6 +51,7 @@ _IMPROVEMENT = 1e-3
 _COARSE_TOL = 2e-3
 _NEAR_BACKOFF = 0.005
 _MAX_BACKOFF = 0.1
+_SAMPLED_POLES = 16  # the least damped poles' frequencies, where a loop's gain peaks
 
 
 @dataclass(frozen=True)
@@ -133,14 +134,16 @@ class _Sweep:
 
 
 def _sampled_gain(loop, poles) -> float:
-    """max σ̄ of the loop at its poles' frequencies and a log grid: a cheap lower bound on
-    its norm, which rejects the controllers SB10FD returns near the singular optimum that
-    stabilize but miss the level by orders of magnitude (seen on CM2)."""
+    """max σ̄ of the loop at its least damped poles' frequencies and a log grid: a cheap
+    lower bound on its norm, which rejects the controllers SB10FD returns near the singular
+    optimum that stabilize but miss the level by orders of magnitude (seen on CM2)."""
     speeds = np.abs(poles)
     speeds = speeds[speeds > 0]
     low, high = (speeds.min(), speeds.max()) if speeds.size else (1.0, 1.0)
+    damping = np.abs(poles.real) / np.maximum(np.abs(poles), 1e-300)
+    resonant = np.abs(poles.imag[np.argsort(damping)[:_SAMPLED_POLES]])
     omega = np.concatenate(
-        [[0.0], np.logspace(np.log10(low) - 1, np.log10(high) + 1, 24), np.abs(poles.imag)]
+        [[0.0], np.logspace(np.log10(low) - 1, np.log10(high) + 1, 16), resonant]
     )
     A, B, C, D = loop.A, loop.B, loop.C, loop.D
     identity = np.eye(A.shape[0])

@@ -48,8 +48,8 @@ _LMI_MAX_STATES = 12  # singular "auto" problems also try the (slower) LMI contr
 _GAP_NOTE = 0.01
 _SINGULAR_BACKOFF = 0.002
 _PROOF_MAX_STATES = 12  # the proof's SDP costs ~n⁶ (seconds per level at 20 states)
-_SDP_TIME_LIMIT_S = 2.0  # per Clarabel solve of the projected LMIs (a bounded-time check)
-_PROOF_BUDGET_S = 3.0  # no new proof level after this
+_SDP_TIME_LIMIT_S = 5.0  # wall time per Clarabel solve of the projected LMIs (a bounded-time check)
+_PROOF_BUDGET_S = 3.0  # CPU s: no new proof level after this
 
 
 def plant_and_channels(P, nmeas, ncon):

@@ -252,16 +252,17 @@ def prove_lower_bound(
     """The largest level ``start·(1 − step)`` proved infeasible, over a few steps, then
     refined by two bisection steps towards the last level not proved.
 
-    ``time_limit_s`` bounds each solve and ``budget_s`` the whole search (no new level is
-    tried after it): what is proved is proved, only how tight depends on the machine.
+    ``time_limit_s`` bounds each solve (wall time) and ``budget_s`` the whole search (CPU
+    time; no new level is tried after it): what is proved is proved, only how tight may
+    depend on the machine.
     """
-    began = time.perf_counter()
+    began = time.process_time()  # CPU time: the same budget on a loaded machine
     solves, proved, unproved = 0, None, start
     for step in _PROOF_STEPS[:max_solves]:
         level = start * (1.0 - step)
         if level <= 0:
             continue
-        if budget_s is not None and time.perf_counter() - began > budget_s:
+        if budget_s is not None and time.process_time() - began > budget_s:
             break
         solves += 1
         if prove_level(part, level, time_limit_s):
@@ -271,7 +272,7 @@ def prove_lower_bound(
     if proved is None:
         return LowerBound(0.0, "no level could be proved infeasible", solves)
     for _ in range(_REFINE_SOLVES if proved < unproved * (1.0 - 1e-3) else 0):
-        if budget_s is not None and time.perf_counter() - began > budget_s:
+        if budget_s is not None and time.process_time() - began > budget_s:
             break
         level = np.sqrt(proved * unproved)
         solves += 1
@@ -282,7 +283,7 @@ def prove_lower_bound(
     return LowerBound(
         proved,
         f"the projected H∞ LMIs at γ = {proved:.8g}, relaxed by {_RELAX:.0e}·‖data‖, are "
-        "infeasible: Clarabel's Farkas certificate, re-checked (PSD dual matrices, constant "
-        "term negative)",
+        "certified infeasible by Clarabel's Farkas certificate, re-checked (PSD dual "
+        "matrices, a negative constant term)",
         solves,
     )

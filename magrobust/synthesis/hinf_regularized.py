@@ -19,7 +19,7 @@ true plant (an eigenvalue computation) and its gain at a few dozen frequencies; 
 success with a stabilizing controller means ‖lft(P_ε, K)‖∞ < γ in exact arithmetic, so
 only the final controller's norm is computed (:func:`magrobust.hinfnorm`, the dominant cost
 at 60 states, about as much as 10 SB10FD calls) and checked against its level; when it
-fails, the next candidates are verified in turn (see ``_backed_off``).  ε starts at 1e-3 of
+fails, the next candidates are verified in turn (see ``_backed_off``).  ε starts at 1e-4 of
 the plant data's norm and decreases by factors of 100 (to 1e-8) while the bisection's level
 improves by more than 0.1 %; the bisection of each ε starts from the bracket of the
 previous one, to 0.2 %, and the last ε is bisected to ``rel_tol``.
@@ -43,7 +43,7 @@ from magrobust.synthesis.hinf_riccati import (
     zero_riccati_solutions,
 )
 
-_EPSILON_START = 1e-3
+_EPSILON_START = 1e-4
 _EPSILON_LARGER = (1e-2, 1e-1)  # tried when nothing works at the start
 _EPSILON_MIN = 1e-8
 _EPSILON_STEP = 100.0

@@ -1,0 +1,165 @@
+"""The whole recipe: assumptions, the :class:`Recipe` model and its cross-section checks."""
+
+from __future__ import annotations
+
+import re
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, model_validator
+
+from magrobust.recipes.schema._base import _Model, at
+from magrobust.recipes.schema.export import Export, Report
+from magrobust.recipes.schema.gate import Gate, Quick
+from magrobust.recipes.schema.plant import Plant, Uncertainty
+from magrobust.recipes.schema.synthesis import Discretization, Synthesis
+from magrobust.recipes.schema.validation import Validation
+from magrobust.recipes.schema.weights import (
+    MAX_AUGMENTED_ORDER,
+    Weights,
+    _weight_polynomials,
+    weight_system,
+)
+
+
+class AssumptionSpec(_Model):
+    """A choice where the source is silent: about one recipe value (key) or a topic."""
+
+    key: Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z0-9_\[\]]+)*$")] | None = (
+        None
+    )
+    topic: Annotated[str, Field(min_length=1, max_length=100)] | None = None
+    value: Any = None
+    reason: Annotated[str, Field(min_length=1, max_length=2000)]
+
+    @model_validator(mode="after")
+    def _key_or_topic(self):
+        if (self.key is None) == (self.topic is None):
+            raise ValueError("give exactly one of key (a recipe value) or topic")
+        return self
+
+
+class Recipe(_Model):
+    """A magrobust design recipe (see the module docstring for the sections)."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")]
+    description: Annotated[str, Field(max_length=5000)] = ""
+    source: Annotated[str, Field(max_length=500)] = ""
+    assumptions: list[AssumptionSpec] = Field(default_factory=list, max_length=200)
+    plant: Plant
+    interconnection: Literal["chen2009_fig1", "skogestad_input_uncertainty"] | None = None
+    weights: Weights = Field(default_factory=Weights)
+    uncertainty: Uncertainty = Field(default_factory=Uncertainty)
+    synthesis: Synthesis
+    discretization: Discretization | None = Field(default_factory=Discretization)
+    validation: Validation | None = None
+    gate: Gate = Field(default_factory=Gate)
+    quick: Quick = Field(default_factory=Quick)
+    report: Report = Field(default_factory=Report)
+    export: Export = Field(default_factory=Export)
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        kind, method = self.plant.kind, self.synthesis.method
+        skogestad = kind == "skogestad_distillation"
+        if skogestad and method not in ("hinf", "musyn"):
+            raise at(
+                "synthesis.method", f"must be hinf or musyn for the {kind} plant (got {method})"
+            )
+        if method in ("pd", "quasi_pd") and kind != "chen2009":
+            raise at("plant.kind", f"must be chen2009 for synthesis.method {method} (got {kind})")
+        given = set(self.weights.given())
+        allowed = {"Wi", "Wp"} if skogestad else {"W0", "Wn", "W1", "W2", "Wact", "Wunc"}
+        for key in sorted(given - allowed):
+            raise at(
+                f"weights.{key}", f"is not a weight of the {kind} plant (use {sorted(allowed)})"
+            )
+        if self.validation is not None and kind != "chen2009":
+            raise at("validation", f"simulates the Chen 2009 attitude loop, not a {kind} plant")
+        if self.validation is not None and method == "pid":
+            raise at("validation", "is not available for the pid method (a loop design)")
+        if self.validation is not None and method in ("hinf", "musyn"):
+            if self.discretization is None:
+                raise at("discretization", "is required: the flight software runs K(z)")
+            for index, scenario in enumerate(self.validation.scenarios):
+                if abs(scenario.control_period_s - self.discretization.Ts_s) > 1e-12:
+                    raise at(
+                        f"validation.scenarios[{index}].control_period_s",
+                        f"must equal discretization.Ts_s = {self.discretization.Ts_s} "
+                        f"(got {scenario.control_period_s})",
+                    )
+        for index, assumption in enumerate(self.assumptions):
+            if assumption.key is None:
+                continue
+            found, value = _lookup(self, assumption.key)
+            if not found:
+                raise at(
+                    f"assumptions[{index}].key",
+                    f"names no value of this recipe (got {assumption.key})",
+                )
+            if assumption.value is None:
+                object.__setattr__(assumption, "value", value)
+            elif assumption.value != value:
+                raise at(
+                    f"assumptions[{index}].value",
+                    f"differs from {assumption.key} = {value!r} (got {assumption.value!r})",
+                )
+        return self
+
+    @model_validator(mode="after")
+    def _solvable_size(self):
+        _check_augmented_order(self)
+        return self
+
+
+def _plant_order(plant) -> int:
+    """Number of states of the recipe's plant G (before any weight)."""
+    if plant.kind == "chen2009":
+        return 2
+    if plant.kind == "ss":
+        return len(plant.A)
+    if plant.kind == "zpk":
+        return len(plant.poles)
+    if plant.kind == "tf":
+        texts = plant.tf if isinstance(plant.tf, list) else [plant.tf]
+        return sum(len(_weight_polynomials(text)[1]) - 1 for text in texts)
+    from magrobust.lti.examples import skogestad_distillation_plant
+
+    return skogestad_distillation_plant().nstates
+
+
+def _check_augmented_order(recipe) -> None:
+    """Refuse an H∞ / μ problem larger than synthesis is measured to solve (see
+    MAX_AUGMENTED_ORDER), naming the weight that contributes most."""
+    if recipe.synthesis.method not in ("hinf", "musyn"):
+        return
+    orders = {
+        name: weight_system(spec, name).nstates for name, spec in recipe.weights.given().items()
+    }
+    plant = _plant_order(recipe.plant)
+    total = plant + sum(orders.values())
+    if total > MAX_AUGMENTED_ORDER:
+        largest = max(orders, key=orders.get) if orders else None
+        parts = ", ".join(f"{name} {order}" for name, order in orders.items() if order)
+        raise at(
+            f"weights.{largest}" if largest and orders[largest] else "plant",
+            f"makes the augmented plant at least {total} states (plant {plant}"
+            f"{', ' + parts if parts else ''}), above the {MAX_AUGMENTED_ORDER} up to which "
+            f"{recipe.synthesis.method} is measured to give a verified answer; lower the order"
+            " of the weights (or reduce the plant)",
+        )
+
+
+def _lookup(model, dotted: str):
+    """(found, JSON value) of a dotted key path such as ``plant.b0`` or ``scenarios[0].seeds``."""
+    current: Any = model.model_dump(mode="json")
+    for part in re.findall(r"[^.\[\]]+|\[\d+\]", dotted):
+        if part.startswith("["):
+            index = int(part[1:-1])
+            if not isinstance(current, list) or index >= len(current):
+                return False, None
+            current = current[index]
+        elif isinstance(current, dict) and part in current:
+            current = current[part]
+        else:
+            return False, None
+    return True, current

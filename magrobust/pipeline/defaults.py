@@ -92,7 +92,7 @@ def _walk(model: BaseModel, path: str, out: list[TakenDefault], *, all_unset: bo
 
 
 def _weights(recipe, weights_used: bool) -> list[TakenDefault]:
-    if not weights_used:
+    if not weights_used or recipe.general:
         return []
     from magrobust.lti.examples import CHEN2009_WEIGHTS, SKOGESTAD_DISTILLATION_WEIGHTS
 
@@ -123,8 +123,10 @@ def taken_defaults(recipe, *, weights_used: bool, quick: bool = False) -> tuple[
         The run is a quick one: the ``quick`` section's defaults were used too.
     """
     out: list[TakenDefault] = _weights(recipe, weights_used)
-    if recipe.synthesis.method in ("hinf", "musyn") and "interconnection" not in (
-        recipe.model_fields_set
+    if (
+        recipe.synthesis.method in ("hinf", "musyn")
+        and "interconnection" not in recipe.model_fields_set
+        and recipe.plant is not None
     ):
         if recipe.plant.kind != "skogestad_distillation":
             out.append(TakenDefault("interconnection", "chen2009_fig1", _source("interconnection")))

@@ -1,11 +1,11 @@
 """Stage 1, the problem: a recipe's plant, weights and generalized plant as LTI objects.
 
-* ``plant.kind: chen2009`` builds G = b0/(s² + a1 s + a0) and, for ``hinf``/``musyn``, the
-  Fig. 1 interconnection of :func:`magrobust.chen2009_plant` with the recipe's weights.
-* ``tf`` / ``zpk`` / ``ss`` plants (SISO) use the same Fig. 1 interconnection around the
-  given G (``interconnection: chen2009_fig1``, the default) or a unity loop for ``pid``.
-* ``skogestad_distillation`` is the benchmark of :func:`magrobust.skogestad_distillation_plant`
-  with the book's weights (the recipe may restate them, not change them).
+For ``hinf`` / ``musyn`` the loop is always built from the general interconnection form by
+:func:`magrobust.recipes.loop.build_loop` (connect + lftdata); a shorthand
+(``interconnection: chen2009_fig1``, the default for SISO plants, or
+``skogestad_input_uncertainty`` for the ``skogestad_distillation`` plant, whose weights the
+recipe may restate, not change) is first expanded by :mod:`magrobust.recipes.expand`.
+``pd`` / ``quasi_pd`` / ``pid`` need only the plant G (and the Fig. 1 weights for the report).
 """
 
 from __future__ import annotations
@@ -16,13 +16,7 @@ import control
 import numpy as np
 
 from magrobust.errors import InvalidInputError
-from magrobust.lti.examples import (
-    CHEN2009_WEIGHTS,
-    SKOGESTAD_DISTILLATION_WEIGHTS,
-    chen2009_plant,
-    fig1_plant,
-    skogestad_distillation_plant,
-)
+from magrobust.lti.examples import CHEN2009_WEIGHTS, SKOGESTAD_DISTILLATION_WEIGHTS
 from magrobust.lti.plant import PartitionedPlant
 from magrobust.lti.plant_checks import (
     hidden_modes,
@@ -31,6 +25,8 @@ from magrobust.lti.plant_checks import (
     unsafe_among,
 )
 from magrobust.lti.tfstring import parse_tf
+from magrobust.recipes.expand import Expansion, expand
+from magrobust.recipes.loop import BuiltLoop, LoopError, build_loop
 from magrobust.recipes.schema import Recipe, weight_system
 
 __all__ = ["Problem", "build_problem"]
@@ -50,12 +46,18 @@ class Problem:
     plant_tf : control.TransferFunction or None
         G as the transfer function the recipe wrote (``tf`` plants), so that loop analyses
         use the recipe's coefficients rather than a state-space round trip.
+    loop : BuiltLoop or None
+        The built interconnection (Δ structure, systems, signal sizes) for ``hinf``/``musyn``.
+    expansion : Expansion or None
+        The recipe's loop in the general form (a shorthand expanded).
     """
 
     plant_G: control.StateSpace
     weights: dict
     augmented_plant: PartitionedPlant | None
     plant_tf: control.TransferFunction | None = None
+    loop: BuiltLoop | None = None
+    expansion: Expansion | None = None
 
 
 def _plant_tf(recipe: Recipe) -> control.TransferFunction | None:
@@ -68,8 +70,10 @@ def _plant_tf(recipe: Recipe) -> control.TransferFunction | None:
     return tf
 
 
-def _plant_G(recipe: Recipe) -> control.StateSpace:
+def _plant_G(recipe: Recipe) -> control.StateSpace | None:
     plant = recipe.plant
+    if plant is None:
+        return None
     if plant.kind == "chen2009":
         return control.ss(control.tf([plant.b0], [1.0, plant.a1, plant.a0]))
     if plant.kind == "tf":
@@ -115,10 +119,16 @@ def _proper_ss(tf: control.TransferFunction, where: str) -> control.StateSpace:
 
 def _mode_owner(recipe: Recipe, G, weights: dict, eigenvalue: complex) -> str:
     """Recipe key of the part (plant or a weight) that has the mode ``eigenvalue``."""
-    plant_key = {"ss": "plant.A", "tf": "plant.tf", "zpk": "plant.poles"}.get(
-        recipe.plant.kind, "plant"
-    )
-    parts = [(plant_key, G)] + [(f"weights.{key}", W) for key, W in weights.items()]
+    if recipe.general:
+        parts = [
+            (f"interconnection.systems.{name}", system.nominal)
+            for name, system in weights.items()
+        ]
+    else:
+        plant_key = {"ss": "plant.A", "tf": "plant.tf", "zpk": "plant.poles"}.get(
+            recipe.plant.kind, "plant"
+        )
+        parts = [(plant_key, G)] + [(f"weights.{key}", W) for key, W in weights.items()]
     for key, system in parts:
         poles = np.linalg.eigvals(np.atleast_2d(control.ss(system).A)) if system.nstates else []
         if any(abs(p - eigenvalue) <= 1e-6 * max(1.0, abs(eigenvalue)) for p in poles):
@@ -155,6 +165,8 @@ def build_problem(recipe: Recipe) -> Problem:
     given = recipe.weights.given()
     method = recipe.synthesis.method
     G = _plant_G(recipe)
+    if recipe.general:
+        return _general_problem(recipe)
     if recipe.plant.kind == "skogestad_distillation":
         omega = 1j * np.logspace(-4, 3, 15)
         for key, spec in given.items():
@@ -168,23 +180,23 @@ def build_problem(recipe: Recipe) -> Problem:
         weights = {
             key: weight_system(spec, key) for key, spec in SKOGESTAD_DISTILLATION_WEIGHTS.items()
         }
-        return Problem(G, weights, skogestad_distillation_plant())
-    specs = {**CHEN2009_WEIGHTS, **given}
-    weights = {key: weight_system(spec, key) for key, spec in specs.items()}
+    else:
+        specs = {**CHEN2009_WEIGHTS, **given}
+        weights = {key: weight_system(spec, key) for key, spec in specs.items()}
     if method not in ("hinf", "musyn"):
         return Problem(G, weights, None, _plant_tf(recipe))
-    if recipe.interconnection == "skogestad_input_uncertainty":
+    skogestad = recipe.plant.kind == "skogestad_distillation"
+    if recipe.interconnection == "skogestad_input_uncertainty" and not skogestad:
         raise InvalidInputError(
             "interconnection: skogestad_input_uncertainty needs plant.kind skogestad_distillation"
         )
-    if G.ninputs != 1 or G.noutputs != 1:
+    if not skogestad and (G.ninputs != 1 or G.noutputs != 1):
         raise InvalidInputError("plant: the chen2009_fig1 interconnection needs a SISO plant")
-    if recipe.plant.kind == "chen2009":
-        plant = recipe.plant
-        P = chen2009_plant(plant.a0, plant.a1, plant.b0, weights=given)
-    else:
-        P = fig1_plant(G, weights, name="fig1")
-    _check_stabilizable(recipe, G, weights, P)
+    expansion = expand(recipe)
+    loop = _build(expansion)
+    P = loop.plant
+    if not skogestad:
+        _check_stabilizable(recipe, G, weights, P)
     if recipe.uncertainty.blocks is not None:
         blocks = tuple(tuple(block) for block in recipe.uncertainty.blocks)
         try:
@@ -193,4 +205,25 @@ def build_problem(recipe: Recipe) -> Problem:
             )
         except InvalidInputError as error:
             raise InvalidInputError(f"uncertainty.blocks: {error}") from None
-    return Problem(G, weights, P)
+    return Problem(G, weights, P, loop=loop, expansion=expansion)
+
+
+def _build(expansion: Expansion) -> BuiltLoop:
+    try:
+        return build_loop(expansion.interconnection, expansion.elements, weight_system)
+    except LoopError as error:
+        where = f"interconnection ({expansion.shorthand})" if expansion.shorthand else error.path
+        raise InvalidInputError(f"{where}: {error.problem}") from None
+
+
+def _general_problem(recipe: Recipe) -> Problem:
+    expansion = expand(recipe)
+    loop = _build(expansion)
+    spec = expansion.interconnection
+    weights = {
+        name: loop.systems[name].nominal
+        for name, system in spec.systems.items()
+        if system.form == "weight"
+    }
+    _check_stabilizable(recipe, loop.nominal_plant, loop.systems, loop.plant)
+    return Problem(loop.nominal_plant, weights, loop.plant, loop=loop, expansion=expansion)

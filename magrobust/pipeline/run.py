@@ -136,7 +136,7 @@ def run_design(
     loaded = _as_loaded(recipe)
     recipe = loaded.recipe
     stages = _Progress(progress)
-    with stages.stage("plant", recipe.plant.kind):
+    with stages.stage("plant", recipe.plant.kind if recipe.plant else "interconnection"):
         problem = build_problem(recipe)
     with stages.stage("synthesis", recipe.synthesis.method):
         outcome, K = synthesize(recipe, problem, quick=quick, display=progress)

@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import re
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 from pydantic import Field, model_validator
 
 from magrobust.recipes.schema._base import _Model, at
 from magrobust.recipes.schema.export import Export, Report
 from magrobust.recipes.schema.gate import Gate, Quick
+from magrobust.recipes.schema.interconnection import (
+    Interconnection,
+    UncertainElementSpec,
+    element_values,
+)
 from magrobust.recipes.schema.plant import Plant, Uncertainty
 from magrobust.recipes.schema.synthesis import Discretization, Synthesis
 from magrobust.recipes.schema.validation import Validation
@@ -45,8 +50,19 @@ class Recipe(_Model):
     description: Annotated[str, Field(max_length=5000)] = ""
     source: Annotated[str, Field(max_length=500)] = ""
     assumptions: list[AssumptionSpec] = Field(default_factory=list, max_length=200)
-    plant: Plant
-    interconnection: Literal["chen2009_fig1", "skogestad_input_uncertainty"] | None = None
+    plant: Plant | None = Field(
+        default=None, description="the plant (required unless interconnection is general)"
+    )
+    uncertain: list[UncertainElementSpec] = Field(
+        default_factory=list,
+        max_length=50,
+        description="uncertain elements (ureal, ucomplex, ultidyn) by name",
+    )
+    interconnection: Interconnection = Field(
+        default=None,
+        description="chen2009_fig1 | skogestad_input_uncertainty (shorthands) or the general "
+        "form {systems, sums, w, u, z, y, plant}",
+    )
     weights: Weights = Field(default_factory=Weights)
     uncertainty: Uncertainty = Field(default_factory=Uncertainty)
     synthesis: Synthesis
@@ -57,8 +73,62 @@ class Recipe(_Model):
     report: Report = Field(default_factory=Report)
     export: Export = Field(default_factory=Export)
 
+    @property
+    def general(self) -> bool:
+        """True when the loop is given in the general form (not a shorthand)."""
+        return not isinstance(self.interconnection, str | None)
+
+    @model_validator(mode="after")
+    def _general_form(self):
+        element_values(self.uncertain)
+        if not self.general:
+            if self.plant is None:
+                raise at("plant", "is required (or give interconnection in the general form)")
+            if self.uncertain:
+                raise at(
+                    "uncertain",
+                    "is used by the general interconnection form only (the shorthand "
+                    f"{self.interconnection or 'chen2009_fig1'} has its own uncertainty)",
+                )
+            return self
+        if self.plant is not None:
+            raise at(
+                "plant",
+                "is not used with the general interconnection: give the plant as a system of "
+                "interconnection.systems and name it in interconnection.plant",
+            )
+        if self.weights.given():
+            key = next(iter(self.weights.given()))
+            raise at(f"weights.{key}", "in the general form weights are interconnection.systems")
+        if self.uncertainty.blocks is not None:
+            raise at("uncertainty.blocks", "follow from the uncertain elements in the general form")
+        if self.synthesis.method not in ("hinf", "musyn"):
+            raise at(
+                "synthesis.method",
+                f"must be hinf or musyn with the general interconnection (got "
+                f"{self.synthesis.method})",
+            )
+        if self.validation is not None:
+            raise at("validation", "simulates the Chen 2009 attitude loop, not a general loop")
+        from magrobust.recipes.loop import LoopError, build_loop
+
+        try:
+            built = build_loop(self.interconnection, self.uncertain, weight_system)
+        except LoopError as error:
+            raise at(error.path, error.problem) from None
+        states = built.plant.system.nstates
+        if states > MAX_AUGMENTED_ORDER:
+            raise at(
+                "interconnection.systems",
+                f"make the augmented plant {states} states, above the {MAX_AUGMENTED_ORDER} up "
+                f"to which {self.synthesis.method} is measured to give a verified answer",
+            )
+        return self
+
     @model_validator(mode="after")
     def _consistent(self):
+        if self.general:
+            return self
         kind, method = self.plant.kind, self.synthesis.method
         skogestad = kind == "skogestad_distillation"
         if skogestad and method not in ("hinf", "musyn"):
@@ -130,7 +200,7 @@ def _plant_order(plant) -> int:
 def _check_augmented_order(recipe) -> None:
     """Refuse an H∞ / μ problem larger than synthesis is measured to solve (see
     MAX_AUGMENTED_ORDER), naming the weight that contributes most."""
-    if recipe.synthesis.method not in ("hinf", "musyn"):
+    if recipe.synthesis.method not in ("hinf", "musyn") or recipe.general:
         return
     orders = {
         name: weight_system(spec, name).nstates for name, spec in recipe.weights.given().items()

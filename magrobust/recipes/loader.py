@@ -381,6 +381,13 @@ def parse_recipe(text: str, *, file: str = "<recipe>") -> Recipe:
         return Recipe.model_validate(document)
     except ValidationError as error:
         errors = error.errors(include_url=False)
+        # a mapping given as interconnection is the general form: report its own problem
+        # rather than that it is not one of the shorthand names
+        errors.sort(
+            key=lambda e: e["type"] == "literal_error"
+            and e["loc"][:1] == ("interconnection",)
+            and isinstance(e.get("input"), dict)
+        )
         path, problem = _problem(errors[0])
         more = len(errors) - 1
         suffix = f" [and {more} more problem{'s' if more > 1 else ''}]" if more else ""

@@ -444,7 +444,9 @@ def build_loop(spec, elements: list, weight_system) -> BuiltLoop:
         if signal in exogenous:  # an input read directly as an output: pass it through
             n = sizes[signal]
             parts.append(
-                named(as_uncertain(np.eye(n)), f"pass {signal}", _labels("in", n), _labels("out", n))
+                named(
+                    as_uncertain(np.eye(n)), f"pass {signal}", _labels("in", n), _labels("out", n)
+                ),
             )
             destinations.setdefault(signal, []).append((f"pass {signal}", "in"))
             driver[signal] = (f"pass {signal}", "out")

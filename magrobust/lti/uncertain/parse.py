@@ -5,9 +5,15 @@ The text is read by the safe parser of :mod:`magrobust.lti.tfstring` (never eval
 module only extends it, through a subclass, so that identifiers naming declared parameters
 become tokens whose value is the parameter, and so that polynomial coefficients may be
 uncertain.  The rational function ``num(s)/den(s)`` is then realized proper: with ``p = 1/s``
-and n the degree of den, ``num(s)/den(s) = N(p)/D(p)`` where N and D are evaluated by Horner's
-scheme in p, so each coefficient (and with it each parameter in it) enters once; the result
-is ``N · D⁻¹``, which needs the nominal leading denominator coefficient to be nonzero.
+and n the degree of den, ``num(s)/den(s) = N(p)/D(p)`` with ``N = Σ β_k p^k`` and
+``D = Σ α_k p^k``.  It is realized in observer form with n integrators (a minimal order)::
+
+    y = α_0⁻¹ (β_0 u + p (β_1 u − α_1 y + p (β_2 u − α_2 y + ...)))
+
+by Horner's scheme in p on the row ``[β_k, −α_k]`` acting on ``[u; y]``, the loop through y
+closed statically; so each coefficient (and with it each parameter in it) enters once, and
+the nominal leading denominator coefficient α_0 must be nonzero.  (``N · D⁻¹`` would need 2n
+states, n of them hidden at s = 0, which synthesis cannot accept.)
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ import numpy as np
 
 from magrobust.errors import InvalidInputError
 from magrobust.lti import tfstring
-from magrobust.lti.uncertain.system import UncertainSystem, as_uncertain, inverse
+from magrobust.lti.uncertain.system import UncertainSystem, as_uncertain, combine, inverse
 
 _INTEGRATOR = control.tf([1.0], [1.0, 0.0])
 
@@ -137,6 +143,35 @@ def _horner_in_inverse_s(coefficients: np.ndarray, degree: int) -> UncertainSyst
     return acc
 
 
+def _row(a, b) -> UncertainSystem:
+    """The 1×2 static row ``[a, b]`` of two (possibly uncertain) scalars."""
+    return combine(
+        [as_uncertain(a), as_uncertain(b)],
+        np.zeros((2, 2)),
+        np.eye(2),
+        np.ones((1, 2)),
+        np.zeros((1, 2)),
+    )
+
+
+def _observer_form(num: np.ndarray, den: np.ndarray, degree: int) -> UncertainSystem:
+    """``num(s)/den(s)`` (coefficients ascending in s) with ``degree`` states (module doc)."""
+    beta = list(num) + [0.0] * (degree + 1 - len(num))  # beta[i]: coefficient of s^i
+    alpha = list(den)
+    acc = None
+    for k in range(degree, 0, -1):  # p^k carries the coefficients of s^(degree - k)
+        i = degree - k
+        term = _row(beta[i], -alpha[i] if not _is_zero(alpha[i]) else 0.0)
+        acc = term if acc is None else term + _INTEGRATOR * acc
+    head = _row(beta[degree], 0.0)
+    chain = head if acc is None else head + _INTEGRATOR * acc
+    scaled = inverse(as_uncertain(alpha[degree])) * chain
+    # close y (the chain's second input) onto the output: y = Q_u u + Q_y y, Q_y strictly proper
+    return combine(
+        [scaled], np.array([[0.0], [1.0]]), np.array([[1.0], [0.0]]), np.eye(1), np.zeros((1, 1))
+    )
+
+
 def parse_utf(text: str, parameters: dict) -> UncertainSystem:
     """Parse a rational function of s whose coefficients name uncertain parameters.
 
@@ -178,10 +213,8 @@ def parse_utf(text: str, parameters: dict) -> UncertainSystem:
             f"transfer function {text!r} is improper (numerator degree {len(num) - 1} > "
             f"denominator degree {degree}); a state-space model needs a proper one"
         )
-    numerator = _horner_in_inverse_s(num, degree)
-    denominator = _horner_in_inverse_s(den, degree)
     try:
-        return numerator * inverse(denominator)
+        return _observer_form(num, den, degree)
     except InvalidInputError:
         raise InvalidInputError(
             f"transfer function {text!r}: the leading denominator coefficient is zero at the "

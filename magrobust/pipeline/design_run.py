@@ -287,6 +287,8 @@ class DesignRun:
         Wall time of each stage (s).
     out_dir : pathlib.Path or None
         The report folder once written, else ``None``.
+    uncertainty : UncertaintyAnalysis or None
+        Δ structure, loop diagram and real-μ analysis (``hinf`` / ``musyn`` designs).
     """
 
     name: str
@@ -314,3 +316,4 @@ class DesignRun:
     timings_s: dict = field(repr=False)
     out_dir: Path | None = None
     defaults: tuple[TakenDefault, ...] = field(default=(), repr=False)
+    uncertainty: Any = field(default=None, repr=False)

@@ -460,7 +460,7 @@ def rerender_report(folder) -> bool:
         ) from None
     if written:
         files = dict(manifest)
-        for name in ("report.html", "report.pdf"):
+        for name in ("report.html", "report.pdf", "interconnection.svg"):
             if (folder / name).is_file():
                 files[name] = _sha256(folder / name)
         document = {"format": _MANIFEST_FORMAT, "tool": "magrobust", "files": files}

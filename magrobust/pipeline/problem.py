@@ -121,8 +121,7 @@ def _mode_owner(recipe: Recipe, G, weights: dict, eigenvalue: complex) -> str:
     """Recipe key of the part (plant or a weight) that has the mode ``eigenvalue``."""
     if recipe.general:
         parts = [
-            (f"interconnection.systems.{name}", system.nominal)
-            for name, system in weights.items()
+            (f"interconnection.systems.{name}", system.nominal) for name, system in weights.items()
         ]
     else:
         plant_key = {"ss": "plant.A", "tf": "plant.tf", "zpk": "plant.poles"}.get(

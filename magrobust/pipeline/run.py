@@ -24,6 +24,7 @@ from magrobust.pipeline.paper import paper_comparison
 from magrobust.pipeline.problem import build_problem
 from magrobust.pipeline.summary import jsonable, zeros_poles_gain
 from magrobust.pipeline.synthesis_stage import analyse, discretize, synthesize
+from magrobust.pipeline.uncertainty import analyse_uncertainty
 from magrobust.recipes.loader import LoadedRecipe, load_recipe, sha256
 from magrobust.recipes.schema import Recipe
 
@@ -141,6 +142,7 @@ def run_design(
     with stages.stage("synthesis", recipe.synthesis.method):
         outcome, K = synthesize(recipe, problem, quick=quick, display=progress)
         loop_stage = analyse(recipe, problem, K)
+        uncertainty = analyse_uncertainty(recipe, problem, K)
     with stages.stage("discretization"):
         discrete = discretize(recipe, problem, K)
     outcome = _named_numbers(outcome, problem, discrete.report)
@@ -181,6 +183,7 @@ def run_design(
         summary={},
         versions=_versions(),
         timings_s={},
+        uncertainty=uncertainty,
     )
     with stages.stage("gate"):
         run = replace(run, paper_comparison=paper_comparison(run))
@@ -319,7 +322,32 @@ def build_summary(run: DesignRun) -> dict:
         ],
         "versions": run.versions,
     }
+    if run.uncertainty is not None:
+        summary["uncertainty"] = _uncertainty_summary(run.uncertainty)
     return jsonable(summary)
+
+
+def _uncertainty_summary(analysis) -> dict:
+    """The Δ structure, what musyn covered by complex discs, and the real-μ grid peak."""
+    return {
+        "interconnection": analysis.shorthand or "general",
+        "blocks": [
+            {
+                "name": row.name,
+                "kind": row.kind,
+                "size": list(row.size),
+                "nominal": row.nominal,
+                "range": None if row.range is None else list(row.range),
+                "bound": row.bound,
+                "repetitions": row.repetitions,
+                "block": list(row.analysis_block),
+                "synthesis_block": list(row.synthesis_block),
+            }
+            for row in analysis.delta
+        ],
+        "musyn_complex_cover": list(analysis.real_covered),
+        "mu_analysis_real": analysis.mu_real,
+    }
 
 
 def _order(K) -> int:

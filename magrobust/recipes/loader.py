@@ -384,9 +384,11 @@ def parse_recipe(text: str, *, file: str = "<recipe>") -> Recipe:
         # a mapping given as interconnection is the general form: report its own problem
         # rather than that it is not one of the shorthand names
         errors.sort(
-            key=lambda e: e["type"] == "literal_error"
-            and e["loc"][:1] == ("interconnection",)
-            and isinstance(e.get("input"), dict)
+            key=lambda e: (
+                e["type"] == "literal_error"
+                and e["loc"][:1] == ("interconnection",)
+                and isinstance(e.get("input"), dict)
+            )
         )
         path, problem = _problem(errors[0])
         more = len(errors) - 1

@@ -12,6 +12,7 @@ from magrobust.report.compare import load_summary, render_comparison, write_comp
 from magrobust.report.figures import save_png
 from magrobust.report.files import ReportFiles, write_page
 from magrobust.report.html import FIGURE_NAMES, SECTION_IDS, render_html, run_figure
+from magrobust.report.interconnection import DIAGRAM_FILE, diagram_svg
 
 __all__ = [
     "FIGURE_NAMES",
@@ -43,7 +44,12 @@ def write_report(run, out_dir: str | Path, *, pdf: bool = True) -> ReportFiles:
     -------
     ReportFiles
     """
-    return write_page(render_html(run), out_dir, "report", pdf=pdf)
+    files = write_page(render_html(run), out_dir, "report", pdf=pdf)
+    analysis = getattr(run, "uncertainty", None)
+    svg = None if analysis is None else diagram_svg(analysis.diagram_dot)
+    if svg is not None:
+        (Path(out_dir) / DIAGRAM_FILE).write_text(svg, encoding="utf-8")
+    return files
 
 
 def save_figure_png(run, name: str, path: str | Path, *, dpi: int = 150) -> Path:

@@ -14,6 +14,7 @@ import numpy as np
 
 from magrobust.pipeline.display import gate_passed, headline_rows, margin_text, synthesis_rows
 from magrobust.report import figures
+from magrobust.report.interconnection import loop_parts
 from magrobust.report.layout import FigureCounter, Section, Table
 from magrobust.report.selection import (
     closed_loop_functions,
@@ -177,7 +178,7 @@ def _plant(run, figs: FigureCounter) -> Section:
     )
 
 
-def _augmented(run) -> Section:
+def _augmented(run, figs: FigureCounter) -> Section:
     P = run.augmented_plant
     if P is None:
         return Section(
@@ -199,13 +200,18 @@ def _augmented(run) -> Section:
         )
     if P.blocks is not None:
         items.append(("block structure (MATLAB format)", fmt([list(b) for b in P.blocks])))
+    paragraphs, tables, loop_figures, expansion = loop_parts(run, figs)
     return Section(
         "augmented-plant",
         "Augmented plant",
         paragraphs=(
             "Inputs are ordered [w, u] and outputs [z, y]; the loop closes as u = K y (P.lft(K)).",
+            *paragraphs,
         ),
         items=tuple(items),
+        tables=tables,
+        figures=loop_figures,
+        pre=expansion,
     )
 
 
@@ -651,7 +657,7 @@ def report_sections(run) -> tuple[Section, ...]:
         _summary(run, figs),
         _recipe(run),
         _plant(run, figs),
-        _augmented(run),
+        _augmented(run, figs),
         _synthesis(run, figs),
         _controller(run, figs),
         _closed_loop(run, figs),

@@ -45,6 +45,7 @@ REPORT_FOLDER_FILES = (
     "recipe.yaml",
     "report.html",
     "report.pdf",
+    "interconnection.svg",
     "design_run.json",
     "design_run.npz",
     "design_run.pkl",

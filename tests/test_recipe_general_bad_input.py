@@ -83,7 +83,7 @@ def test_algebraic_loop(tmp_path, capsys):
         tmp_path,
         capsys,
         "  sums: {e: [y_G, w]}",
-        '    F: {gain: 0.5, input: e, output: f}\n  sums: {e: [y_G, w, f]}',
+        "    F: {gain: 0.5, input: e, output: f}\n  sums: {e: [y_G, w, f]}",
         "algebraic loop",
         "e → f → e",
     )

@@ -113,6 +113,8 @@ def loop_parts(run, figs: FigureCounter) -> tuple[tuple, tuple, tuple, str | Non
             f"{fmt(mu['frequency_rad_s'])} rad/s, lower bound {fmt(mu['lower_peak'])}, peaks "
             f"over a grid of {mu['grid_points']} frequencies (not a certificate between them)."
         )
+    if not analysis.delta:
+        paragraphs.append("The loop has no uncertain element (no Δ block).")
     tables = (delta_table(analysis),) if analysis.delta else ()
     svg = diagram_svg(analysis.diagram_dot)
     figures = ()
@@ -129,4 +131,6 @@ def loop_parts(run, figs: FigureCounter) -> tuple[tuple, tuple, tuple, str | Non
             f"(also {DIAGRAM_FILE})."
         )
         figures = (Figure("fig-interconnection", Markup(_scalable(svg)), caption),)
-    return tuple(paragraphs), tables, figures, analysis.expansion_yaml
+    # a general recipe is echoed whole under Recipe text; a shorthand's expansion is shown here
+    expansion = analysis.expansion_yaml if analysis.shorthand else None
+    return tuple(paragraphs), tables, figures, expansion

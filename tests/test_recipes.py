@@ -44,10 +44,13 @@ validation:
 def test_shipped_designs_load_with_their_assumptions():
     names = sorted(path.stem for path in DESIGNS.glob("*.yaml"))
     assert names == [
+        "axis_inertia_ureal_mu",
         "chen2009_classical_pd",
         "chen2009_mu",
         "chen2009_quasi_pd",
         "cubesat_pid",
+        "rollyaw_hinf_mixed_sensitivity",
+        "rollyaw_mu_ultidyn",
         "sp_distillation_musyn",
     ]
     for path in DESIGNS.glob("*.yaml"):

@@ -218,6 +218,7 @@ def test_html_holds_every_section_and_figure(mu_run, mu_page):
     expected = [
         "fig-key",
         "fig-weights",
+        *(["fig-interconnection"] if shutil.which("dot") else []),  # issue 15: the loop
         "fig-mu",
         "fig-dscales",
         "fig-pz",

@@ -218,6 +218,11 @@ def _tag_key(annotation) -> str | None:
             discriminator = getattr(meta, "discriminator", None)
             if isinstance(discriminator, str):
                 return discriminator
+    if get_origin(annotation) in (Union, types.UnionType):  # an optional tagged union
+        for member in get_args(annotation):
+            tag = _tag_key(member)
+            if tag is not None:
+                return tag
     return None
 
 

@@ -13,7 +13,7 @@ import subprocess
 
 from markupsafe import Markup
 
-from magrobust.report.layout import Figure, FigureCounter, Table
+from magrobust.report.layout import Figure, Table
 from magrobust.report.text import fmt
 
 __all__ = ["DIAGRAM_FILE", "delta_table", "diagram_svg", "loop_parts"]
@@ -50,6 +50,7 @@ def _scalable(svg: str) -> str:
     """The inline copy: width/height dropped so that the viewBox scales it to the page."""
     head, _, tail = svg.partition(">")
     head = re.sub(r'\s(width|height)="[^"]*"', "", head, count=2)
+    tail = re.sub(r'\bid="', 'id="interconnection-', tail)  # unique beside the other figures
     return f'{head} style="max-width: 100%; height: auto">{tail}'
 
 
@@ -83,7 +84,7 @@ def delta_table(analysis) -> Table:
     )
 
 
-def loop_parts(run, figs: FigureCounter) -> tuple[tuple, tuple, tuple, str | None]:
+def loop_parts(run) -> tuple[tuple, tuple, tuple, str | None]:
     """(paragraphs, tables, figures, pre) of the loop for the augmented-plant section."""
     analysis = getattr(run, "uncertainty", None)
     if analysis is None:
@@ -124,11 +125,11 @@ def loop_parts(run, figs: FigureCounter) -> tuple[tuple, tuple, tuple, str | Non
             "(Debian package graphviz)."
         )
     else:
-        figs.count += 1
+        # unnumbered (a diagram of the recipe, not a result), so the result figures keep
+        # their numbers whatever the loop
         caption = (
-            f"Figure {figs.count}. The interconnection: systems (boxes; dashed: uncertain "
-            "elements), sums (Σ) and signals [size]; w, u enter, z, y leave "
-            f"(also {DIAGRAM_FILE})."
+            "The interconnection: systems (boxes; dashed: uncertain elements), sums (Σ) and "
+            f"signals [size]; w, u enter, z, y leave (also {DIAGRAM_FILE})."
         )
         figures = (Figure("fig-interconnection", Markup(_scalable(svg)), caption),)
     # a general recipe is echoed whole under Recipe text; a shorthand's expansion is shown here

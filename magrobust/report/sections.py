@@ -178,7 +178,7 @@ def _plant(run, figs: FigureCounter) -> Section:
     )
 
 
-def _augmented(run, figs: FigureCounter) -> Section:
+def _augmented(run) -> Section:
     P = run.augmented_plant
     if P is None:
         return Section(
@@ -200,7 +200,7 @@ def _augmented(run, figs: FigureCounter) -> Section:
         )
     if P.blocks is not None:
         items.append(("block structure (MATLAB format)", fmt([list(b) for b in P.blocks])))
-    paragraphs, tables, loop_figures, expansion = loop_parts(run, figs)
+    paragraphs, tables, loop_figures, expansion = loop_parts(run)
     return Section(
         "augmented-plant",
         "Augmented plant",
@@ -657,7 +657,7 @@ def report_sections(run) -> tuple[Section, ...]:
         _summary(run, figs),
         _recipe(run),
         _plant(run, figs),
-        _augmented(run, figs),
+        _augmented(run),
         _synthesis(run, figs),
         _controller(run, figs),
         _closed_loop(run, figs),

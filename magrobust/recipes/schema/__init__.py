@@ -10,11 +10,17 @@ Top-level sections::
     description     free text
     source          the paper or book the design reproduces
     assumptions     list of {key | topic, value, reason}: choices where the source is silent
-    plant           kind: chen2009 | tf | zpk | ss | skogestad_distillation
-    interconnection chen2009_fig1 (default for SISO plants) | skogestad_input_uncertainty
-    weights         W0 Wn W1 W2 Wact Wunc (Chen 2009) or Wi Wp (Skogestad): tf text, number,
-                    {zeros, poles, gain}, {num, den} or {makeweight: {...}}
-    uncertainty     blocks: MATLAB mussv block rows (default: the interconnection's)
+    plant           kind: chen2009 | tf | zpk | ss | skogestad_distillation (not with the
+                    general interconnection, whose plant is one of its systems)
+    uncertain       list of {name, ureal: {nominal, percent | plusminus | range} |
+                    ucomplex: {nominal, radius} | ultidyn: {size: [ny, nu], bound}}
+    interconnection the general form {systems, sums, w, u, z, y, plant}
+                    (:mod:`magrobust.recipes.schema.interconnection`), or a shorthand that
+                    expands into it: chen2009_fig1 (default for SISO plants) |
+                    skogestad_input_uncertainty (:mod:`magrobust.recipes.expand`)
+    weights         (shorthands) W0 Wn W1 W2 Wact Wunc (Chen 2009) or Wi Wp (Skogestad): tf
+                    text, number, {zeros, poles, gain}, {num, den} or {makeweight: {...}}
+    uncertainty     blocks: MATLAB mussv block rows (shorthands; default: the loop's)
     synthesis       method: hinf | musyn | pd | quasi_pd | pid, with its options
     discretization  Ts_s, method (zoh | foh | tustin | matched), prewarp_rad_s
     validation      spacecraft and scenarios of the nonlinear simulation
@@ -51,6 +57,11 @@ from magrobust.recipes.schema.export import (
     Report,
 )
 from magrobust.recipes.schema.gate import Gate, Quick, SimulationGate
+from magrobust.recipes.schema.interconnection import (
+    GeneralInterconnection,
+    SystemSpec,
+    UncertainElementSpec,
+)
 from magrobust.recipes.schema.plant import (
     Chen2009Plant,
     Matrix,
@@ -113,6 +124,7 @@ __all__ = [
     "Export",
     "Fraction",
     "Gate",
+    "GeneralInterconnection",
     "HinfOptions",
     "HinfSynthesis",
     "InitialStateSpec",
@@ -147,8 +159,10 @@ __all__ = [
     "SsPlant",
     "Storm",
     "Synthesis",
+    "SystemSpec",
     "TfPlant",
     "TfText",
+    "UncertainElementSpec",
     "Uncertainty",
     "Validation",
     "Vector3",

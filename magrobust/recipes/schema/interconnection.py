@@ -144,10 +144,12 @@ SYSTEM_FORMS = ("tf", "zpk", "ss", "gain", "weight", "uncertain")
 class SystemSpec(_Model):
     """One named system of the interconnection: exactly one form, and its signals.
 
-    Forms: ``tf`` (text that may name ``uncertain`` ureal/ucomplex elements, a matrix of
-    texts, or {num, den}), ``zpk``, ``ss``, ``gain`` (number or matrix), ``weight`` (any
+    Forms: ``tf`` (text that may name ``uncertain`` ureal/ucomplex elements, or a matrix of
+    texts and numbers for a MIMO system), ``tf_coefficients`` ({num, den}, descending powers
+    of s), ``zpk``, ``ss`` ({A, B, C, D}), ``gain`` (number or matrix), ``weight`` (any
     weight spec, stable and proper), ``uncertain`` (a list of element names, placed on the
-    diagonal).  ``diagonal: n`` repeats a SISO system n times on the diagonal (``Wp·I₂``).
+    diagonal).  ``diagonal: n`` repeats the system n times on the diagonal (``Wp·I₂``).
+    ``input`` and ``output`` name the signals it reads and drives.
     """
 
     tf: Text | Annotated[list[list[Text | Real]], Field(min_length=1, max_length=20)] | None = None
@@ -181,7 +183,16 @@ class SystemSpec(_Model):
 
 
 class GeneralInterconnection(_Model):
-    """A loop by named signals: systems, sums, and the partition w / u / z / y."""
+    """A loop by named signals: systems, sums, and the partition w / u / z / y.
+
+    Each signal (a vector) has exactly one source: a system's ``output``, a ``sums`` entry
+    (``e: [y_G, -r]`` is e = y_G − r) or an entry of ``w`` (exogenous inputs) or ``u``
+    (controls); each is read by a system ``input``, a sum, or listed in ``z`` (performance
+    outputs) or ``y`` (measurements).  Sizes follow from the systems.  The uncertain
+    elements (recipe section ``uncertain``) enter through tf texts and ``uncertain``
+    systems and are pulled out by lftdata into Δ blocks ahead of w and z; μ's performance
+    block is one full complex block from z to w.  ``plant`` names the nominal plant G.
+    """
 
     systems: Annotated[dict[Name, SystemSpec], Field(min_length=1, max_length=50)]
     sums: dict[Signal, Annotated[list[Term], Field(min_length=1, max_length=20)]] = Field(

@@ -160,3 +160,15 @@ def test_a_mimo_design_produces_its_report_with_the_loop(tmp_path, monkeypatch):
         assert "fig-interconnection" in page
     monkeypatch.setattr(interconnection.shutil, "which", lambda name: None)
     assert "Graphviz dot is not installed" in render_html(run)
+
+
+def test_the_schema_documents_the_general_form():
+    from magrobust.recipes import recipe_json_schema
+
+    definitions = recipe_json_schema()["$defs"]
+    general = definitions["GeneralInterconnection"]
+    assert {"systems", "sums", "w", "u", "z", "y", "plant"} <= set(general["properties"])
+    assert "exactly one source" in general["description"]
+    element = definitions["UncertainElementSpec"]["properties"]
+    assert {"name", "ureal", "ucomplex", "ultidyn"} <= set(element)
+    assert {"percent", "plusminus", "range"} <= set(definitions["URealSpec"]["properties"])

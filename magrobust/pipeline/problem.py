@@ -190,7 +190,10 @@ def build_problem(recipe: Recipe) -> Problem:
             "interconnection: skogestad_input_uncertainty needs plant.kind skogestad_distillation"
         )
     if not skogestad and (G.ninputs != 1 or G.noutputs != 1):
-        raise InvalidInputError("plant: the chen2009_fig1 interconnection needs a SISO plant")
+        raise InvalidInputError(
+            "plant: the chen2009_fig1 interconnection needs a SISO plant; give a MIMO loop in "
+            "the general form (interconnection: {systems, sums, w, u, z, y, plant})"
+        )
     expansion = expand(recipe)
     loop = _build(expansion)
     P = loop.plant

@@ -56,6 +56,19 @@ def _quoted(text: str) -> str:
     return '"' + escaped.replace("\r", " ").replace("\n", "\\n") + '"'
 
 
+def _polynomial(coefficients) -> str:
+    """``0.006``, ``s^2 + 5.02 s + 0.112`` ... of descending coefficients in s."""
+    degree = len(coefficients) - 1
+    terms = []
+    for power, c in zip(range(degree, -1, -1), coefficients, strict=True):
+        if c == 0:
+            continue
+        variable = "" if power == 0 else "s" if power == 1 else f"s^{power}"
+        gain = f"{c:g}" if (c != 1 or not variable) else ""
+        terms.append(f"{gain}{'*' if gain and variable else ''}{variable}")
+    return " + ".join(terms).replace("+ -", "- ") or "0"
+
+
 def _form_text(spec) -> str:
     form = spec.form
     value = getattr(spec, form)
@@ -65,6 +78,8 @@ def _form_text(spec) -> str:
         text = value
     elif form == "gain" and not isinstance(value, list):
         text = f"{value:g}"
+    elif form == "tf_coefficients":
+        text = f"({_polynomial(value.num)})/({_polynomial(value.den)})"
     else:
         text = form
     text = text if len(text) <= 40 else text[:37] + "..."

@@ -172,3 +172,21 @@ def test_the_schema_documents_the_general_form():
     element = definitions["UncertainElementSpec"]["properties"]
     assert {"name", "ureal", "ucomplex", "ultidyn"} <= set(element)
     assert {"percent", "plusminus", "range"} <= set(definitions["URealSpec"]["properties"])
+
+
+def test_the_real_mu_peak_pruned_by_the_complex_cover_is_the_whole_grids(monkeypatch):
+    from magrobust.pipeline import uncertainty
+
+    monkeypatch.setattr(uncertainty, "_GRID_POINTS", 8)
+    problem = _plant(DESIGNS / "axis_inertia_ureal_mu.yaml")
+    P = problem.augmented_plant
+    K = hinfsyn(P).K  # any stabilizing controller: the property is about the grid search
+    pruned = uncertainty._real_mu(problem, K)
+    closed = P.system.lft(K, nu=P.ncon, ny=len(P.y))
+    poles = np.abs(np.asarray(closed.poles()))
+    poles = poles[poles > 0]
+    omega = np.logspace(np.log10(poles.min() / 100), np.log10(poles.max() * 100), 8)
+    response = np.moveaxis(np.asarray(closed(1j * omega)), -1, 0)
+    whole = mussv(response, np.array(problem.loop.analysis_blocks))
+    assert pruned["upper_peak"] == pytest.approx(float(np.max(whole.upper)), rel=1e-9)
+    assert pruned["upper_peak"] <= pruned["complex_cover_peak"] * (1 + 1e-9)

@@ -133,6 +133,13 @@ def interconnection_dot(spec, sizes: dict) -> str:
 
 
 def _real_mu(problem, K) -> dict | None:
+    """Peak of the real-block μ upper bound over the grid, pruned by the complex cover.
+
+    The complex-cover bound (ureal as complex discs) is cheap and bounds the real one from
+    above at every frequency, so the real (D-G LMI) bound is evaluated in decreasing order of
+    the complex bound and stops once the complex bound is below the best real value found:
+    the peak is the same as over the whole grid.
+    """
     from magrobust.synthesis.mu import mussv
 
     loop = problem.loop
@@ -143,13 +150,24 @@ def _real_mu(problem, K) -> dict | None:
     low, high = (poles.min() / 100, poles.max() * 100) if poles.size else (1e-3, 1e3)
     omega = np.logspace(np.log10(low), np.log10(high), _GRID_POINTS)
     response = np.moveaxis(np.asarray(closed(1j * omega)), -1, 0)
-    bounds = mussv(response, np.array(loop.analysis_blocks))
-    peak = int(np.argmax(bounds.upper))
+    cover = np.asarray(mussv(response, np.array(P.blocks)).upper)
+    real_blocks = np.array(loop.analysis_blocks)
+    best_upper, best_lower, peak, evaluated = -np.inf, 0.0, 0, 0
+    for index in np.argsort(-cover):
+        if cover[index] <= best_upper:
+            break
+        bounds = mussv(response[index], real_blocks)
+        evaluated += 1
+        best_lower = max(best_lower, float(bounds.lower))
+        if bounds.upper > best_upper:
+            best_upper, peak = float(bounds.upper), int(index)
     return {
-        "upper_peak": float(bounds.upper[peak]),
-        "lower_peak": float(np.max(bounds.lower)),
+        "upper_peak": best_upper,
+        "lower_peak": best_lower,
         "frequency_rad_s": float(omega[peak]),
         "grid_points": _GRID_POINTS,
+        "real_bounds_evaluated": evaluated,
+        "complex_cover_peak": float(np.max(cover)),
         "blocks": [list(b) for b in loop.analysis_blocks],
     }
 

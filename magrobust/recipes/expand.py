@@ -159,4 +159,6 @@ def expand(recipe) -> Expansion:
 
 def expansion_yaml(recipe) -> str:
     """The general form of the recipe's loop as YAML text (shown in the report)."""
-    return yaml.safe_dump(expand_data(recipe), sort_keys=False, allow_unicode=True, width=100)
+    return yaml.safe_dump(
+        expand_data(recipe), sort_keys=False, allow_unicode=True, width=100, default_flow_style=None
+    )

@@ -32,3 +32,28 @@ set_hypothesis_home_dir(os.environ["HYPOTHESIS_STORAGE_DIRECTORY"])
 settings.register_profile("ci", derandomize=True, print_blob=True, database=None)
 settings.register_profile("explore", derandomize=False, print_blob=True, database=None)
 settings.load_profile("ci")
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture
+def no_long_computation(monkeypatch):
+    """Fail the test if the code reaches synthesis or the truth model.
+
+    Bad input must be refused before any long computation (issue 13 D); this checks it by
+    what is reached, not by a wall-clock limit that depends on the machine's load.
+    """
+
+    def reached(name):
+        def refuse(*args, **kwargs):
+            pytest.fail(f"bad input reached {name} before it was refused")
+
+        return refuse
+
+    import magrobust.pipeline.synthesis_stage as stage
+    import magrobust.sim as sim
+
+    for name in ("hinfsyn", "musyn"):
+        monkeypatch.setattr(stage, name, reached(name))
+    monkeypatch.setattr(sim, "simulate", reached("the truth model (simulate)"))

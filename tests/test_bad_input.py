@@ -1,8 +1,8 @@
 """Issue 13 D: bad input gets one line naming file and key path, exit 2, before any synthesis.
 
 Each recipe here is a shipped design with one value changed; ``magrobust check`` must refuse
-it within a couple of seconds (the load alone; the flagship's synthesis takes far longer), so
-the time bound shows the problem is found before the long computation.
+it before synthesis or the truth model is reached (the ``no_long_computation`` fixture of
+conftest.py fails the test if either is called).
 """
 
 from __future__ import annotations
@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 import re
 import threading
-import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -37,17 +36,19 @@ def _flagship(tmp_path: Path, old: str, new: str, name: str = "bad") -> Path:
     return path
 
 
-def _refused(capsys, argv, *needles, seconds=20.0) -> str:
-    start = time.monotonic()
+@pytest.fixture(autouse=True)
+def _refused_before_synthesis(no_long_computation):
+    """Every case here must be refused before synthesis or simulation (see conftest.py)."""
+
+
+def _refused(capsys, argv, *needles) -> str:
     code = main(argv)
-    elapsed = time.monotonic() - start
     err = capsys.readouterr().err
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1, err
     assert "Traceback" not in err and "internal error" not in err
     for needle in needles:
         assert needle in err, err
-    assert elapsed < seconds, f"found after {elapsed:.1f} s"
     return err
 
 
@@ -55,7 +56,7 @@ def _refused(capsys, argv, *needles, seconds=20.0) -> str:
 
 
 def test_a_device_is_refused_without_reading_it(capsys):
-    _refused(capsys, ["check", "/dev/zero"], "/dev/zero", "not a regular file", seconds=5)
+    _refused(capsys, ["check", "/dev/zero"], "/dev/zero", "not a regular file")
 
 
 def test_a_fifo_is_refused_without_waiting(tmp_path, capsys):
@@ -219,9 +220,7 @@ def test_junit_where_no_file_can_be_written(tmp_path, capsys, where):
     recipe = tmp_path / "r.yaml"
     recipe.write_text(PID_RECIPE)
     junit = tmp_path if where == "folder" else Path(where)
-    start = time.monotonic()
     _refused(capsys, ["check", str(recipe), "--junit", str(junit)], "--junit")
-    assert time.monotonic() - start < 5
 
 
 def test_junit_stays_well_formed_with_control_characters(tmp_path, capsys):
@@ -242,7 +241,6 @@ def test_out_below_proc_is_refused_before_the_design(tmp_path, capsys):
         capsys,
         ["design", str(DESIGNS / "chen2009_mu.yaml"), "--out", "/proc/magrobust-test/out"],
         "--out",
-        seconds=10,
     )
 
 

@@ -2,12 +2,11 @@
 ``magrobust check`` with one line naming the file and the key path, exit 2, before synthesis.
 
 Each case is one change to a small valid recipe (:data:`GOOD`), which the first test checks
-loads; the time bound (the recipe load alone) shows the problem is found before synthesis.
+loads; the ``no_long_computation`` fixture (conftest.py) fails a case that reaches synthesis.
 """
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -33,13 +32,16 @@ synthesis: {method: hinf}
 """
 
 
+@pytest.fixture(autouse=True)
+def _refused_before_synthesis(no_long_computation):
+    """Every case here must be refused before synthesis (see conftest.py)."""
+
+
 def _refused(tmp_path: Path, capsys, old: str, new: str, *needles: str) -> str:
     assert old in GOOD, old
     path = tmp_path / "bad.yaml"
     path.write_text(GOOD.replace(old, new, 1))
-    start = time.monotonic()
     code = main(["check", str(path)])
-    elapsed = time.monotonic() - start
     err = capsys.readouterr().err
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1, err
@@ -47,7 +49,6 @@ def _refused(tmp_path: Path, capsys, old: str, new: str, *needles: str) -> str:
     assert str(path) in err, err
     for needle in needles:
         assert needle in err, err
-    assert elapsed < 20.0, f"found after {elapsed:.1f} s"
     return err
 
 

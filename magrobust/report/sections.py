@@ -14,6 +14,7 @@ import numpy as np
 
 from magrobust.pipeline.display import gate_passed, headline_rows, margin_text, synthesis_rows
 from magrobust.report import figures
+from magrobust.report.interconnection import loop_parts
 from magrobust.report.layout import FigureCounter, Section, Table
 from magrobust.report.selection import (
     closed_loop_functions,
@@ -199,13 +200,18 @@ def _augmented(run) -> Section:
         )
     if P.blocks is not None:
         items.append(("block structure (MATLAB format)", fmt([list(b) for b in P.blocks])))
+    paragraphs, tables, loop_figures, expansion = loop_parts(run)
     return Section(
         "augmented-plant",
         "Augmented plant",
         paragraphs=(
             "Inputs are ordered [w, u] and outputs [z, y]; the loop closes as u = K y (P.lft(K)).",
+            *paragraphs,
         ),
         items=tuple(items),
+        tables=tables,
+        figures=loop_figures,
+        pre=expansion,
     )
 
 

@@ -20,6 +20,8 @@ _SCRATCH = (
     Path(tempfile.gettempdir())
     / f"magrobust-tests-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
 )
+if "PYTEST_XDIST_WORKER" in os.environ:  # one BLAS thread per test process: no oversubscription
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("NUMBA_CACHE_DIR", str(_SCRATCH / "numba"))
 os.environ.setdefault("HYPOTHESIS_STORAGE_DIRECTORY", str(_SCRATCH / "hypothesis"))
 if "numba" in sys.modules:  # imported by a plugin before this file: point its config too

@@ -1,10 +1,13 @@
 """H∞ synthesis of regular problems: γ-bisection on SLICOT SB10FD, with a conditioning back-off.
 
-Every candidate γ is tested with SB10FD (one controller at a fixed γ) and accepted only when
-the closed loop with the true plant is stable and its H∞ norm, recomputed by
-:func:`magrobust.hinfnorm`, is at most γ.  A rejected level is only "not achieved by the
-central controller": it is the bisection's lower bracket, not a proof of infeasibility
-(:mod:`magrobust.synthesis.hinf_lmi_bound` proves lower bounds).
+Every candidate γ is tested with SB10FD (one controller at a fixed γ); a level counts as
+reached when SB10FD's Riccati conditions hold there and the closed loop with the true plant
+is stable.  Each such controller's H∞ norm is recomputed by :func:`magrobust.hinfnorm`, and
+the controller of smallest verified norm is kept (its norm, not a level, is what is
+reported; why a reached level is not required to verify below itself: :func:`bisect`).  A
+level not reached is only "not reached by the central controller": it is the bisection's
+lower bracket, not a proof of infeasibility (:mod:`magrobust.synthesis.hinf_lmi_bound`
+proves lower bounds).
 
 Near the optimum the central controller becomes ill-conditioned (fast poles, large gains,
 badly conditioned Riccati solutions). The final controller is therefore computed at
@@ -70,8 +73,9 @@ class RiccatiOutcome:
 
 
 def riccati_controller(P, nmeas, ncon, gamma, true_plant=None) -> Candidate | None:
-    """SB10FD on ``P`` at γ; the candidate when its loop with ``true_plant`` (default P) verifies.
+    """SB10FD on ``P`` at γ; the candidate when its loop with ``true_plant`` (default P) is stable.
 
+    The candidate carries its loop's verified norm, which may exceed γ (see :func:`achieves`).
     ``true_plant`` is given when ``P`` is a regularized version of it whose closed-loop
     norm bounds the true one.
     """
@@ -88,10 +92,17 @@ def riccati_controller(P, nmeas, ncon, gamma, true_plant=None) -> Candidate | No
     if not is_stable(closed_loop):
         return None
     norm = hinfnorm(closed_loop)
-    if not norm.value <= gamma * (1.0 + 1e-7):
-        return None
     peak = norm.peak_frequency_rad_s
     return Candidate(K, closed_loop, norm.value, peak, np.asarray(rcond), gamma)
+
+
+def better(best: Candidate | None, candidate: Candidate | None) -> Candidate | None:
+    """The candidate with the smaller verified norm (either may be None)."""
+    if candidate is None:
+        return best
+    if best is None or candidate.gamma < best.gamma:
+        return candidate
+    return best
 
 
 def zero_riccati_solutions(P: control.StateSpace, nmeas: int, ncon: int) -> np.ndarray:
@@ -128,7 +139,23 @@ def is_well_conditioned(candidate: Candidate, P: control.StateSpace, zero_soluti
 
 
 def bisect(test, gamma_range, rel_tol):
-    """Bisection in log γ. ``test(γ)`` returns a candidate or None; returns bounds and count."""
+    """Bisection in log γ on the levels where SB10FD's central controller stabilizes.
+
+    ``test(γ)`` returns a candidate or None.  A level counts as reached when SB10FD's Riccati
+    conditions hold there and its controller stabilizes the true plant: that is the
+    existence test of the Riccati theory.  The verified norm of that controller can lie
+    slightly above the level: the plant's modes that no controller moves (Wp's pole at
+    −1e-6 rad/s, unobservable from y) are cancelled by controller poles whose rounding,
+    amplified by large Riccati solutions, shifts the near-cancellation and with it the
+    loop's low-frequency gain (2e-5 relative on the distillation plant in random
+    coordinates).  Treating such a level as not reached (as a norm test would) makes the
+    search stop wherever rounding first exceeds the level, 0.2-5 % above the optimum and
+    differently in each state coordinate system.  What is returned is never a level but
+    the candidate of smallest verified norm.
+
+    Returns ``(lower, achieved, best, count)``: a level not reached, the verified norm of
+    ``best`` (the best controller found) and the number of tests.
+    """
     count = 0
     if gamma_range is not None:
         lower, upper = (float(g) for g in gamma_range)
@@ -155,19 +182,19 @@ def bisect(test, gamma_range, rel_tol):
                         f"no controller achieves γ ≤ {_GAMMA_MAX:.0e}: the problem is "
                         "practically infeasible (check the weights and the plant's scaling)"
                     )
-    # Tighten: the verified closed-loop norm is itself a feasible level.
+    # Tighten: a verified closed-loop norm below the level is itself a reached level.
     upper = min(upper, best.gamma)
     if lower == 0.0:
         lower = upper
-        while lower > _GAMMA_MIN:  # find a level not achieved, by decades
+        while lower > _GAMMA_MIN:  # find a level not reached, by decades
             lower /= 10.0
             candidate = test(lower)
             count += 1
             if candidate is None:
                 break
-            best, upper = candidate, min(lower, candidate.gamma)
+            best, upper = better(best, candidate), min(lower, candidate.gamma)
         else:
-            return 0.0, upper, best, count
+            return 0.0, best.gamma, best, count
     lower = min(lower, upper)
     while upper > lower * (1.0 + rel_tol):
         mid = math.sqrt(lower * upper)
@@ -176,8 +203,8 @@ def bisect(test, gamma_range, rel_tol):
         if candidate is None:
             lower = mid
         else:
-            best, upper = candidate, min(mid, candidate.gamma)
-    return lower, upper, best, count
+            best, upper = better(best, candidate), min(mid, candidate.gamma)
+    return lower, best.gamma, best, count
 
 
 def riccati_synthesis(
@@ -194,9 +221,10 @@ def riccati_synthesis(
     zero_solutions = zero_riccati_solutions(Pb, nmeas, ncon)
     factor = backoff
     while factor > 0:
-        candidate = test(upper * (1.0 + factor))
+        level = upper * (1.0 + factor)
+        candidate = test(level)
         count += 1
-        if candidate is not None:
+        if candidate is not None and candidate.gamma <= level * (1.0 + 1e-7):
             best = candidate
         # A level that fails verification (ill-conditioned Riccati there) keeps the controller
         # in hand; stop once that one is well conditioned, or at the first level ≥ 10 %.

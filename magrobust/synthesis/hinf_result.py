@@ -31,8 +31,10 @@ class HinfResult:
     peak_frequency_rad_s : float
         Where the closed-loop gain peaks.
     gamma_synthesis : float
-        The γ level at which the controller was computed (≥ ``gamma`` for the Riccati and
-        LMI methods; for the regularized plant, the level on that plant).
+        The γ level at which the controller was computed (≥ ``gamma`` for the LMI method and,
+        up to rounding of modes the controller cancels, for the Riccati method, see
+        :func:`magrobust.synthesis.hinf_riccati.bisect`; for the regularized plant, the level
+        on that plant).
     gamma_bounds : tuple of float
         ``(lower, upper)``: ``lower`` is a *proved* lower bound on the optimal γ (no
         stabilizing controller achieves ‖lft(P, K)‖∞ < lower; 0 when nothing was proved,

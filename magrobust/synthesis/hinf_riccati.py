@@ -1,13 +1,13 @@
 """H∞ synthesis of regular problems: γ-bisection on SLICOT SB10FD, with a conditioning back-off.
 
-Every candidate γ is tested with SB10FD (one controller at a fixed γ); a level counts as
-reached when SB10FD's Riccati conditions hold there and the closed loop with the true plant
-is stable.  Each such controller's H∞ norm is recomputed by :func:`magrobust.hinfnorm`, and
-the controller of smallest verified norm is kept (its norm, not a level, is what is
-reported; why a reached level is not required to verify below itself: :func:`bisect`).  A
-level not reached is only "not reached by the central controller": it is the bisection's
-lower bracket, not a proof of infeasibility (:mod:`magrobust.synthesis.hinf_lmi_bound`
-proves lower bounds).
+Every candidate γ is tested with SB10FD (one controller at a fixed γ), and the H∞ norm of
+its closed loop with the true plant is recomputed by :func:`magrobust.hinfnorm`.  A level
+counts as reached when SB10FD's Riccati conditions hold there, that loop is stable and its
+norm is within 1 % of the level (why not below the level: :func:`bisect`); of all
+stabilizing controllers the one of smallest verified norm is kept, and its norm, never a
+level, is what is reported.  A level not reached is only "not reached by the central
+controller": it is the bisection's lower bracket, not a proof of infeasibility
+(:mod:`magrobust.synthesis.hinf_lmi_bound` proves lower bounds).
 
 Near the optimum the central controller becomes ill-conditioned (fast poles, large gains,
 badly conditioned Riccati solutions). The final controller is therefore computed at
@@ -35,6 +35,9 @@ _GAMMA_MAX = 1e12
 _GAMMA_MIN = 1e-12
 _RCOND_MIN = 1e-12
 _SPEED_RATIO_MAX = 1e4
+# A level counts as reached by a stabilizing central controller whose verified norm is at
+# most this much (relative) above it (see bisect).
+_LEVEL_SLACK = 1e-2
 
 
 def balanced(P: control.StateSpace) -> control.StateSpace:
@@ -96,6 +99,11 @@ def riccati_controller(P, nmeas, ncon, gamma, true_plant=None) -> Candidate | No
     return Candidate(K, closed_loop, norm.value, peak, np.asarray(rcond), gamma)
 
 
+def reaches(candidate: Candidate | None, gamma: float) -> bool:
+    """Whether a candidate counts as reaching the level γ (see :func:`bisect`)."""
+    return candidate is not None and candidate.gamma <= gamma * (1.0 + _LEVEL_SLACK)
+
+
 def better(best: Candidate | None, candidate: Candidate | None) -> Candidate | None:
     """The candidate with the smaller verified norm (either may be None)."""
     if candidate is None:
@@ -142,19 +150,22 @@ def bisect(test, gamma_range, rel_tol):
     """Bisection in log γ on the levels where SB10FD's central controller stabilizes.
 
     ``test(γ)`` returns a candidate or None.  A level counts as reached when SB10FD's Riccati
-    conditions hold there and its controller stabilizes the true plant: that is the
-    existence test of the Riccati theory.  The verified norm of that controller can lie
-    slightly above the level: the plant's modes that no controller moves (Wp's pole at
-    −1e-6 rad/s, unobservable from y) are cancelled by controller poles whose rounding,
-    amplified by large Riccati solutions, shifts the near-cancellation and with it the
-    loop's low-frequency gain (2e-5 relative on the distillation plant in random
-    coordinates).  Treating such a level as not reached (as a norm test would) makes the
-    search stop wherever rounding first exceeds the level, 0.2-5 % above the optimum and
-    differently in each state coordinate system.  What is returned is never a level but
-    the candidate of smallest verified norm.
+    conditions hold there, its controller stabilizes the true plant and its verified norm
+    is at most ``(1 + _LEVEL_SLACK)`` times the level.  The slack is needed because the
+    verified norm lies slightly above the level near the optimum: the plant's modes that no
+    controller moves (Wp's pole at −1e-6 rad/s, unobservable from y) are cancelled by
+    controller poles whose rounding, amplified by large Riccati solutions, shifts the
+    near-cancellation and with it the loop's low-frequency gain (on the distillation plant
+    in random coordinates, cond(T) ≈ 10: 2e-5 to 3e-5 relative, 1.7e-3 with OpenBLAS's
+    Prescott kernels and another T).  Without it the search stops wherever rounding first
+    exceeds the level, 0.2-5 % above the optimum and differently in each state coordinate
+    system and BLAS kernel.  A controller far above its level (seen: norm 4.2 at level
+    1.15 on a D-scaled plant) is a numerical failure of SB10FD, and the level is not
+    reached.  What is returned is never a level but the candidate of smallest verified norm.
 
-    Returns ``(lower, achieved, best, count)``: a level not reached, the verified norm of
-    ``best`` (the best controller found) and the number of tests.
+    Returns ``(lower, upper, best, count)``: a level not reached, the lowest level reached
+    (or ``best``'s norm if lower), ``best`` (the candidate of smallest verified norm) and the
+    number of tests.
     """
     count = 0
     if gamma_range is not None:
@@ -165,24 +176,27 @@ def bisect(test, gamma_range, rel_tol):
             )
         best = test(upper)
         count += 1
-        if best is None:
+        if not reaches(best, upper):
             raise InfeasibleError(
-                f"the γ bracket [{lower:.6g}, {upper:.6g}] is infeasible: no stabilizing "
-                f"controller was found for γ = {upper:.6g}; raise the upper end of gamma_range"
+                f"the γ bracket [{lower:.6g}, {upper:.6g}] is infeasible: SB10FD gave no "
+                f"stabilizing controller within γ = {upper:.6g}; raise the upper end of "
+                "gamma_range"
             )
     else:
         lower, upper, best = 0.0, 1.0, None
-        while best is None:  # expand upwards by decades until feasible
-            best = test(upper)
+        while True:  # expand upwards by decades until a level is reached
+            candidate = test(upper)
             count += 1
-            if best is None:
-                lower, upper = upper, upper * 10.0
-                if upper > _GAMMA_MAX:
-                    raise InfeasibleError(
-                        f"no controller achieves γ ≤ {_GAMMA_MAX:.0e}: the problem is "
-                        "practically infeasible (check the weights and the plant's scaling)"
-                    )
-    # Tighten: a verified closed-loop norm below the level is itself a reached level.
+            best = better(best, candidate)
+            if reaches(candidate, upper):
+                break
+            lower, upper = upper, upper * 10.0
+            if upper > _GAMMA_MAX:
+                raise InfeasibleError(
+                    f"no controller achieves γ ≤ {_GAMMA_MAX:.0e}: the problem is "
+                    "practically infeasible (check the weights and the plant's scaling)"
+                )
+    # Tighten: a verified closed-loop norm is itself a reached level.
     upper = min(upper, best.gamma)
     if lower == 0.0:
         lower = upper
@@ -190,21 +204,23 @@ def bisect(test, gamma_range, rel_tol):
             lower /= 10.0
             candidate = test(lower)
             count += 1
-            if candidate is None:
+            best = better(best, candidate)
+            if not reaches(candidate, lower):
                 break
-            best, upper = better(best, candidate), min(lower, candidate.gamma)
+            upper = min(lower, candidate.gamma)
         else:
-            return 0.0, best.gamma, best, count
+            return 0.0, upper, best, count
     lower = min(lower, upper)
     while upper > lower * (1.0 + rel_tol):
         mid = math.sqrt(lower * upper)
         candidate = test(mid)
         count += 1
-        if candidate is None:
-            lower = mid
+        best = better(best, candidate)
+        if reaches(candidate, mid):
+            upper = min(mid, candidate.gamma)
         else:
-            best, upper = better(best, candidate), min(mid, candidate.gamma)
-    return lower, best.gamma, best, count
+            lower = mid
+    return lower, upper, best, count
 
 
 def riccati_synthesis(
@@ -218,6 +234,7 @@ def riccati_synthesis(
         return riccati_controller(Pb, nmeas, ncon, gamma, truth)
 
     lower, upper, best, count = bisect(test, gamma_range, rel_tol)
+    achieved = best.gamma
     zero_solutions = zero_riccati_solutions(Pb, nmeas, ncon)
     factor = backoff
     while factor > 0:
@@ -231,4 +248,4 @@ def riccati_synthesis(
         if is_well_conditioned(best, Pb, zero_solutions) or factor >= 0.1:
             break
         factor *= 2.0
-    return RiccatiOutcome(best, (lower, upper), count)
+    return RiccatiOutcome(best, (lower, achieved), count)

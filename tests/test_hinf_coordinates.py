@@ -2,9 +2,10 @@
 
 The optimal γ of an H∞ problem depends on the plant's transfer function only, so a similarity
 transform of its realization may move hinfsyn's answer by the bisection's tolerance and by
-rounding, no more (issue 13 A.2).  Before the bisection counted a level as reached whenever
-SB10FD's central controller stabilizes (hinf_riccati.bisect), the distillation plant's first
-D-K step gave γ 1.17978 in its own coordinates and 1.18000-1.18407 in random ones.
+rounding, no more (issue 13 A.2).  Before the bisection counted a level as reached by a
+stabilizing central controller within 1 % of it (hinf_riccati.bisect), the distillation
+plant's first D-K step gave γ 1.17978 in its own coordinates and 1.18000-1.18407 in random
+ones (1.2344 with OpenBLAS Prescott and seed 1 below).
 """
 
 import control as ct

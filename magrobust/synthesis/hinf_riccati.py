@@ -78,7 +78,7 @@ class RiccatiOutcome:
 def riccati_controller(P, nmeas, ncon, gamma, true_plant=None) -> Candidate | None:
     """SB10FD on ``P`` at γ; the candidate when its loop with ``true_plant`` (default P) is stable.
 
-    The candidate carries its loop's verified norm, which may exceed γ (see :func:`achieves`).
+    The candidate carries its loop's verified norm, which may exceed γ (see :func:`bisect`).
     ``true_plant`` is given when ``P`` is a regularized version of it whose closed-loop
     norm bounds the true one.
     """

@@ -14,12 +14,13 @@ problem in other coordinates and on other kernels differs only by rounding, so a
 the certified μ is the iteration's sensitivity to rounding.
 
 It prints one row per case: the certified μ, the μ lower bound on the grid, iterations,
-controller order, wall time, ``dense μ`` (mussv's upper bound of the returned closed loop on
-441 frequencies from 1e-7 to 1e4 rad/s, an independent check of the certificate: it may
-exceed it only by mussv's tolerance 1e-4) and ``hinfsyn γ`` (the first D-K step alone:
-hinfsyn on the unscaled plant in that case's coordinates, bisection to 1e-6, no back-off;
-the optimum is a property of the transfer function, so this column shows how much the H∞
-step itself depends on the coordinates). Then per problem max/min of the certified μ.
+controller order, wall time, ``dense μ`` (mussv's upper bound of the returned closed loop,
+evaluated as lft(P(jω), K(jω)), on 441 frequencies from 1e-7 to 1e4 rad/s, an independent
+check of the certificate: it may exceed it only by mussv's tolerance 1e-4) and ``hinfsyn γ``
+(the first D-K step alone: hinfsyn on the unscaled plant in that case's coordinates,
+bisection to 1e-6, no back-off; the optimum is a property of the transfer function, so this
+column shows how much the H∞ step itself depends on the coordinates).
+Then per problem max/min of the certified μ.
 With ``--check`` it exits 1 unless max/min ≤ 1.003 for every problem, the distillation μ
 ≤ 0.980 in every case and no dense-grid bound contradicts a certificate (issue 13).
 
@@ -96,6 +97,21 @@ def _transformed(system, seed: int):
     return control.ss(A, B, system.C @ T, system.D), float(np.linalg.cond(T))
 
 
+def _lft_response(system, K, nmeas, ncon, omega):
+    """lft(P(jω), K(jω)) at each frequency, shape (len(omega), nz, nw)."""
+    import numpy as np
+
+    nz, nw = system.noutputs - nmeas, system.ninputs - ncon
+    plant = system(1j * omega).transpose(2, 0, 1)
+    controller = K(1j * omega).transpose(2, 0, 1)
+    responses = []
+    for Pj, Kj in zip(plant, controller, strict=True):
+        P11, P12, P21, P22 = Pj[:nz, :nw], Pj[:nz, nw:], Pj[nz:, :nw], Pj[nz:, nw:]
+        feedback = np.linalg.solve(np.eye(nmeas) - P22 @ Kj, P21)
+        responses.append(P11 + P12 @ Kj @ feedback)
+    return np.array(responses)
+
+
 def worker(problem: str, coordinates: str, seed: int) -> dict:
     """Run one case in this process and return its figures (printed as JSON by main)."""
     import numpy as np
@@ -114,8 +130,10 @@ def worker(problem: str, coordinates: str, seed: int) -> dict:
     hinf_gamma = mr.hinfsyn(system, nmeas, ncon, backoff=0.0, rel_tol=1e-6).gamma
     # The certificate re-checked independently: mussv's upper bound of the returned loop on
     # a dense grid six decades wider than the plant's dynamics must not exceed mu_peak.
+    # Evaluated as lft(P(jω), K(jω)): below Wp's pole (1e-6 rad/s) the closed loop's
+    # realization, with its near-cancelled poles there, gives its response 3e-4 off.
     dense = np.logspace(-7, 4, 441)
-    response = result.closed_loop(1j * dense).transpose(2, 0, 1)
+    response = _lft_response(system, result.K, nmeas, ncon, dense)
     dense_upper = float(np.max(mr.mussv(response, blocks).upper))
     return {
         "hinf_gamma": hinf_gamma,

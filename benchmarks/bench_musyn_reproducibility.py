@@ -102,8 +102,8 @@ def _lft_response(system, K, nmeas, ncon, omega):
     import numpy as np
 
     nz, nw = system.noutputs - nmeas, system.ninputs - ncon
-    plant = system(1j * omega).transpose(2, 0, 1)
-    controller = K(1j * omega).transpose(2, 0, 1)
+    plant = system(1j * omega, squeeze=False).transpose(2, 0, 1)
+    controller = K(1j * omega, squeeze=False).transpose(2, 0, 1)
     responses = []
     for Pj, Kj in zip(plant, controller, strict=True):
         P11, P12, P21, P22 = Pj[:nz, :nw], Pj[:nz, nw:], Pj[nz:, :nw], Pj[nz:, nw:]

@@ -29,6 +29,17 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
+_MUSSV_TESTS = [
+    "tests/test_mussv.py",
+    "tests/test_mussv_properties.py",
+    "tests/test_mussv_mutants.py",
+]
+# Seconds-long random sweeps left out of the mutant runs (their cases are in the fast files).
+_MUSSV_SLOW = (
+    "not random_structures and not mixed_bounds_properties and not commuting_scaling"
+    " and not closed_form and not ab13md and not brute_force"
+)
+
 #: target (relative to magrobust/) → the fast tests that cover it.
 TARGETS = {
     "lti/discretize.py": ["tests/test_discretize.py", "tests/test_discretization_report.py"],
@@ -37,6 +48,10 @@ TARGETS = {
     "pipeline/validation.py": ["tests/test_designs.py", "tests/test_validation_stage.py"],
     "synthesis/hinf.py": ["tests/test_hinf.py", "tests/test_hinfnorm.py"],
     "synthesis/mu*.py": ["tests/test_mussv.py", "tests/test_musyn.py"],
+    **{
+        f"synthesis/{name}.py": [*_MUSSV_TESTS, "-m", "not slow", "-k", _MUSSV_SLOW]
+        for name in ("mu", "mu_lower", "mu_upper", "mu_lmi")
+    },
     "report/sections.py": ["tests/test_report.py", "tests/test_report_verdict.py"],
 }
 

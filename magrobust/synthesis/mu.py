@@ -27,6 +27,7 @@ the upper bound there is the complex-μ D-scaled bound (valid, more conservative
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,7 +151,7 @@ def mussv(M, blocks, *, tol=1e-4, method="auto", seed=0) -> MuBounds:
     """
     if method not in _METHODS:
         raise InvalidInputError(f"method must be one of {_METHODS}, got {method!r}.")
-    if not (np.isscalar(tol) and np.isfinite(tol) and 0 < tol < 1):
+    if not (isinstance(tol, numbers.Real) and np.isfinite(tol) and 0 < tol < 1):
         raise InvalidInputError(f"tol must be a number in (0, 1), got {tol!r}.")
     structure = parse_blocks(blocks)
     stack, single = as_matrix_stack(M, structure)

@@ -211,7 +211,10 @@ def screened_starts(M, structure: BlockStructure, delta_unit, rng, floor=0.0, sa
     best = score[np.arange(samples), best_eig]
     order = np.argsort(-best)[:keep]
     top = lam[order, best_eig[order]].real
-    return [deltas[s] / t for s, t in zip(order, top, strict=True) if abs(t) > floor]
+    # A sample with no eigenvalue near the real axis (score 0) is no start.
+    return [
+        deltas[s] / t for s, t in zip(order, top, strict=True) if best[s] > 0 and abs(t) > floor
+    ]
 
 
 def mixed_local_search(M, structure: BlockStructure, starts, max_starts=6):

@@ -27,6 +27,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from _mutation_equivalent_synthesis import EQUIVALENT_SYNTHESIS  # benchmarks/, beside this file
+
 ROOT = Path(__file__).resolve().parents[1]
 
 _MUSSV_TESTS = [
@@ -111,6 +113,7 @@ EQUIVALENT: dict[str, str] = {
         _D + f"x_d2c__mutmut_{k}": _REAL_LOG
         for k in (80, 82, 84, 86, 87, 88, 93, 96, 98, 100, 101, 102, 103, 104)
     },
+    **EQUIVALENT_SYNTHESIS,
 }
 
 _STATUS = re.compile(r"^\s*(magrobust\.\S+): (.+)$")

@@ -487,7 +487,7 @@ def test_mixed_local_search_finds_the_rank_one_real_mu():
     assert np.linalg.norm(delta, 2) * lower == pytest.approx(1.0, rel=1e-9)
     assert abs(np.linalg.det(np.eye(3) - M @ delta)) < 1e-9
     assert np.allclose(delta.imag, 0.0) and np.allclose(delta, np.diag(np.diag(delta)))
-    assert mu_lower.mixed_local_search(M, structure, []) [0] == 0.0
+    assert mu_lower.mixed_local_search(M, structure, [])[0] == 0.0
 
 
 def test_mixed_local_search_with_a_full_block():
@@ -555,3 +555,73 @@ def test_lmi_limits_keep_the_sdp_bounded_for_mu_zero():
     res = mussv(M, [[-1, 0], [-1, 0]])
     assert res.lower == 0.0 and 0.0 <= res.upper <= 1e-6
     assert_upper_certified(M, res)
+
+
+@pytest.mark.parametrize("seed", [13, 20])
+def test_two_real_scalars_found_only_by_the_screened_starts(seed):
+    """Complex 2×2 M, two real scalars: the destabilizing Δ is an isolated point that the
+    projected complex Δ does not reach (seeds found so: without the screened starts the lower
+    bound is 0); with them both methods reach the closed-form μ."""
+    M = crandn(np.random.default_rng(seed), 2, 2)
+    blocks = [[-1, 0], [-1, 0]]
+    mu = mu_two_scalars(M, True)
+    assert mu > 0
+    for method in ("auto", "dscale"):
+        res = mussv(M, blocks, method=method)
+        assert res.lower == pytest.approx(mu, rel=1e-6), method
+        assert_delta_certifies(M, res, blocks)
+        assert_upper_certified(M, res)
+
+
+class _FakeSolution:
+    def __init__(self, status, x):
+        self.status, self.x = status, x
+
+
+class _FakeClarabel:
+    """Clarabel stand-in: returns the given (status, x) in turn and counts the solves."""
+
+    def __init__(self, real, outcomes):
+        self._real, self.outcomes, self.calls = real, list(outcomes), 0
+        self.PSDTriangleConeT = real.PSDTriangleConeT
+
+    def DefaultSolver(self, *args):  # noqa: N802 (Clarabel's name)
+        fake = self
+
+        class _Solver:
+            def solve(self):
+                fake.calls += 1
+                return _FakeSolution(*fake.outcomes.pop(0))
+
+        return _Solver()
+
+
+def test_solve_sdp_retries_only_when_the_first_settings_fail():
+    structure = parse_blocks([[-1, 0], [1, 1]])
+    solver = mu_lmi.LmiUpperBound(structure)
+    M = crandn(np.random.default_rng(53), 2, 2)
+    Mh = M.conj().T
+    L = Mh @ solver.dz @ M + 1j * (Mh @ solver.gg - solver.gg.conj().transpose(0, 2, 1) @ M)
+    Lm = mu_lmi._svec_embedded(0.5 * (L + L.conj().transpose(0, 2, 1)))
+    ref = mu_lmi._svec_embedded(np.eye(2)[None])[0]
+    first, second = np.full(solver.n_var, 1.0), np.full(solver.n_var, 2.0)
+    real = solver._clarabel
+    cases = [
+        ([("Solved", first), ("Solved", second)], first, 1),
+        ([("AlmostSolved", first), ("Solved", second)], first, 1),
+        ([("MaxIterations", first), ("Solved", second)], second, 2),
+        ([("MaxIterations", first), ("NumericalError", [np.nan] * solver.n_var)], first, 2),
+        ([("NumericalError", [np.nan] * solver.n_var)] * 2, None, 2),
+        ([("NumericalError", [1.0])] * 2, None, 2),  # wrong size: no iterate
+    ]
+    for outcomes, expected, calls in cases:
+        solver._clarabel = _FakeClarabel(real, outcomes)
+        x = solver._solve_sdp(M, Lm, 1.0, ref)
+        assert solver._clarabel.calls == calls
+        if expected is None:
+            assert x is None
+        else:
+            np.testing.assert_array_equal(x, expected)
+    # With every solve failing, solve() reports no bound (inf) and mussv falls back, flagged.
+    solver._clarabel = _FakeClarabel(real, [("NumericalError", [np.nan] * solver.n_var)] * 2)
+    assert solver.solve(M, 1.0)[0] == np.inf

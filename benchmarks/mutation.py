@@ -42,13 +42,28 @@ _MUSSV_SLOW = (
     " and not closed_form and not ab13md and not brute_force"
 )
 
+# hinfsyn tests of a few seconds each; the random-plant sweeps stay out of the mutant runs.
+_HINF_FAST = "not lmi_and_riccati_agree and not gamma_is_the_closed_loop and not musyn"
+
 #: target (relative to magrobust/) → the fast tests that cover it.
 TARGETS = {
     "lti/discretize.py": ["tests/test_discretize.py", "tests/test_discretization_report.py"],
     "sim/fsw/": ["tests/test_fsw_controllers.py", "tests/test_feedback_linearization.py"],
     "pipeline/gate.py": ["tests/test_gate.py", "tests/test_pipeline.py", "-k", "gate"],
     "pipeline/validation.py": ["tests/test_designs.py", "tests/test_validation_stage.py"],
-    "synthesis/hinf.py": ["tests/test_hinf.py", "tests/test_hinfnorm.py"],
+    "synthesis/hinf.py": ["tests/test_hinf_mutants.py", "tests/test_hinf.py", "-m", "not slow"],
+    "synthesis/hinf_riccati.py": [
+        "tests/test_hinf_mutants.py",
+        "tests/test_hinf.py",
+        "-k",
+        _HINF_FAST,
+    ],
+    "synthesis/hinf_result.py": [
+        "tests/test_hinf_mutants.py",
+        "tests/test_hinf.py",
+        "-k",
+        _HINF_FAST,
+    ],
     "synthesis/mu*.py": ["tests/test_mussv.py", "tests/test_musyn.py"],
     **{
         f"synthesis/{name}.py": [*_MUSSV_TESTS, "-m", "not slow", "-k", _MUSSV_SLOW]

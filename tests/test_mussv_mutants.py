@@ -229,6 +229,18 @@ def test_real_stack_over_frequency_warm_start():
             assert one.lower > 0
 
 
+def test_dscale_mixed_with_a_rectangular_full_block():
+    """Real scalar with a 2×1 full block, method="dscale": the random real starts touch only
+    the real block; bounds certified, and no larger than the complex bound."""
+    rng = np.random.default_rng(54)
+    blocks = [[-1, 0], [2, 1]]
+    M = crandn(rng, 2, 3)
+    res = mussv(M, blocks, method="dscale")
+    assert_delta_certifies(M, res, blocks)
+    assert_upper_certified(M, res)
+    assert res.lower <= mussv(M, [[1, 1], [2, 1]]).upper * (1 + 1e-9)
+
+
 def test_real_matrix_with_repeated_real_scalar():
     """δ I_2 real with a full block: a real M has the real destabilizing directions."""
     M = np.array([[2.0, 1.0, 0.5], [0.0, -3.0, 1.0], [0.5, 0.2, 1.0]], dtype=complex)

@@ -597,7 +597,7 @@ class _FakeClarabel:
         self._real, self.outcomes, self.calls = real, list(outcomes), 0
         self.PSDTriangleConeT = real.PSDTriangleConeT
 
-    def DefaultSolver(self, *args):  # noqa: N802 (Clarabel's name)
+    def DefaultSolver(self, *args):
         fake = self
 
         class _Solver:
@@ -637,3 +637,33 @@ def test_solve_sdp_retries_only_when_the_first_settings_fail():
     # With every solve failing, solve() reports no bound (inf) and mussv falls back, flagged.
     solver._clarabel = _FakeClarabel(real, [("NumericalError", [np.nan] * solver.n_var)] * 2)
     assert solver.solve(M, 1.0)[0] == np.inf
+
+
+def _needs_refinement():
+    """A seeded 3×3 draw (the 99th of this generator) whose Osborne and power-iteration
+    scalings leave a 2 % gap that only the BFGS refinement closes."""
+    rng = np.random.default_rng(11)
+    M = crandn(rng, 200, 3, 3)
+    M = M * 10.0 ** rng.uniform(-2, 2, (200, 3, 1))
+    return M[98]
+
+
+def test_scalar_dscale_upper_refines_to_the_exact_bound():
+    """F = 3 (exact): the default tol 1e-4 drives the upper bound to μ = the lower bound."""
+    M = _needs_refinement()
+    blocks = [[1, 1], [1, 1], [1, 1]]
+    res = scalar_dscale_upper(M, blocks)
+    certified = mussv(M, blocks)
+    assert_delta_certifies(M, certified, blocks)
+    assert res.upper[0] >= certified.lower * (1 - 1e-9)
+    assert res.upper[0] <= certified.lower * (1 + 1e-4)
+    assert res.lower[0] <= res.upper[0] and res.lower[0] >= res.upper[0] * (1 - 1e-4)
+    # BFGS with its default settings from the Osborne start reaches the same bound.
+    structure = parse_blocks(blocks)
+    fun = mu_upper.ScaledSigma(M[None], structure)
+    _, f = mu_upper.bfgs_log_d(fun, mu_upper.osborne_start(M[None], structure))
+    assert certified.lower * (1 - 1e-9) <= f[0] <= certified.lower * (1 + 1e-4)
+    # Real blocks: no complex lower bound is returned, one nan per frequency.
+    real = scalar_dscale_upper(crandn(np.random.default_rng(55), 3, 2, 2), [[-1, 0], [1, 1]])
+    assert real.lower.shape == (3,) and np.all(np.isnan(real.lower))
+    assert real.upper.shape == (3,) and real.d_blocks.shape == (3, 2)

@@ -298,3 +298,17 @@ def test_partitioned_plant_gives_its_channels():
     assert (nmeas, ncon) == (1, 1) and type(nmeas) is int
     _, nmeas, ncon = hinf.plant_and_channels(P, np.int64(1), np.int64(1))
     assert type(nmeas) is int and type(ncon) is int
+
+
+def test_riccati_synthesis_verifies_on_the_true_plant(example_2_11):
+    """The regularized method synthesizes on one plant and verifies on another: here the true
+    plant's performance outputs are the design plant's halved, so every verified norm is the
+    design loop's halved (S&P Example 2.11: optimum 1.37 on the design plant)."""
+    P = example_2_11
+    halve = np.diag([0.5, 0.5, 1.0])
+    true = ct.ss(P.A, P.B, halve @ P.C, halve @ P.D)
+    outcome = hinf_riccati.riccati_synthesis(P, 1, 1, None, 1e-2, 0.0, true_plant=true)
+    K = outcome.best.K
+    assert outcome.best.gamma == pytest.approx(hinfnorm(true.lft(K, nu=1, ny=1)).value, rel=1e-9)
+    assert outcome.best.gamma == pytest.approx(0.5 * hinfnorm(P.lft(K, nu=1, ny=1)).value, rel=1e-6)
+    assert outcome.best.gamma >= 0.5 * 1.365  # no loop beats half the published optimum

@@ -55,7 +55,12 @@ EQUIVALENT_SYNTHESIS: dict[str, str] = {
     _MU + "x__project_real__mutmut_13": _DIAGONAL,
     _MU + "x__random_real_start__mutmut_11": _DIAGONAL,
     **{_MU + f"x__random_real_start__mutmut_{k}": _SEED for k in (8, 12, 15, 16, 17, 18, 19)},
-    _UP + "x_bfgs_log_d__mutmut_1": _EFFORT,
+    **{_UP + f"x_bfgs_log_d__mutmut_{k}": _EFFORT for k in (1, 31, 37, 47)},
+    _UP + "x_bfgs_log_d__mutmut_50": "a float 0/1 array serves as the same mask as a bool one",
+    _HRIC + "x_riccati_synthesis__mutmut_4": (
+        "without a true plant the loop is closed with the balanced plant, a state similarity "
+        "of P: the same closed-loop transfer function"
+    ),
     **{_UP + f"x_bfgs_log_d__mutmut_{k}": _WARM for k in (9, 11, 13, 18)},
     _UP + "x_scalar_dscale_upper__mutmut_16": (
         "tol not forwarded: complex_dscale_bounds' default 1e-4 equals scalar_dscale_upper's"

@@ -28,7 +28,25 @@ import tempfile
 from fnmatch import fnmatch
 from pathlib import Path
 
+# the named equivalent mutants of each group of targets, in files beside this one
+from _mutation_equivalent_pipeline import EQUIVALENT as EQUIVALENT_PIPELINE
+from _mutation_equivalent_synthesis import EQUIVALENT_SYNTHESIS
+
 ROOT = Path(__file__).resolve().parents[1]
+
+_MUSSV_TESTS = [
+    "tests/test_mussv.py",
+    "tests/test_mussv_properties.py",
+    "tests/test_mussv_mutants.py",
+]
+# Seconds-long random sweeps left out of the mutant runs (their cases are in the fast files).
+_MUSSV_SLOW = (
+    "not random_structures and not mixed_bounds_properties and not commuting_scaling"
+    " and not closed_form and not ab13md and not brute_force"
+)
+
+# hinfsyn tests of a few seconds each; the random-plant sweeps stay out of the mutant runs.
+_HINF_FAST = "not lmi_and_riccati_agree and not gamma_is_the_closed_loop and not musyn"
 
 #: target (relative to magrobust/) → the fast tests that cover it.
 TARGETS = {
@@ -54,8 +72,24 @@ TARGETS = {
         "and not unscaled_closed_loop",
     ],
     "pipeline/validation.py": ["tests/test_validation_mutants.py"],
-    "synthesis/hinf.py": ["tests/test_hinf.py", "tests/test_hinfnorm.py"],
+    "synthesis/hinf.py": ["tests/test_hinf_mutants.py", "tests/test_hinf.py", "-m", "not slow"],
+    "synthesis/hinf_riccati.py": [
+        "tests/test_hinf_mutants.py",
+        "tests/test_hinf.py",
+        "-k",
+        _HINF_FAST,
+    ],
+    "synthesis/hinf_result.py": [
+        "tests/test_hinf_mutants.py",
+        "tests/test_hinf.py",
+        "-k",
+        _HINF_FAST,
+    ],
     "synthesis/mu*.py": ["tests/test_mussv.py", "tests/test_musyn.py"],
+    **{
+        f"synthesis/{name}.py": [*_MUSSV_TESTS, "-m", "not slow", "-k", _MUSSV_SLOW]
+        for name in ("mu", "mu_lower", "mu_upper", "mu_lmi")
+    },
     "report/verdict": ["tests/test_report_verdict_mutants.py"],
 }
 
@@ -130,9 +164,10 @@ EQUIVALENT: dict[str, str] = {
         _D + f"x_d2c__mutmut_{k}": _REAL_LOG
         for k in (80, 82, 84, 86, 87, 88, 93, 96, 98, 100, 101, 102, 103, 104)
     },
+    **EQUIVALENT_SYNTHESIS,
 }
 
-EQUIVALENT.update(__import__("_mutation_equivalent_pipeline").EQUIVALENT)
+EQUIVALENT.update(EQUIVALENT_PIPELINE)
 
 _STATUS = re.compile(r"^\s*(magrobust\.\S+): (.+)$")
 

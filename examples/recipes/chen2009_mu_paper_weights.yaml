@@ -2,7 +2,7 @@
 # Chen, Jing & Li (2009), "Attitude Recovery for Microsatellite via Magnetic Torque".
 # Kept as a second recipe to show why the paper's weights, in the assumed Fig. 1, do not
 # give a controller that flies well: μ < 1 is certified, but its K cancels most of the
-# transform's stiffness in flight and the storm run ends with the pitch angle 52° off.
+# transform's stiffness in flight and the storm run ends with the pitch angle 47° off.
 #
 # Where the paper is silent, the choice is stated in `assumptions:` below (machine-readable:
 # the report lists them; an entry with `key:` must repeat that recipe value, the loader
@@ -23,12 +23,12 @@ assumptions:
       K(s)'s order (5) and its W1/W2/Wunc poles and zeros. Its consequence, measured: W2
       weights the error little at low frequency (the uncontrolled weighted error at DC,
       W2(0) G(0) W0 = 0.048, is far below the μ level), and the synthesized K(s) has a
-      large positive DC gain (about +16.7; the printed one -0.20). In flight b0 μ acts at
-      gain 1, twice the design's nominal Wact = 0.5, so b0 K(0) cancels 89 % of a0. The
+      large positive DC gain (about +16.2; the printed one -0.20). In flight b0 μ acts at
+      gain 1, twice the design's nominal Wact = 0.5, so b0 K(0) cancels 87 % of a0. The
       storm run (seed 2009) recovers the pitch axis at about 3.06e4 s but ends with the
-      pitch angle 52° off, where the printed K(z) in the same loop settles it within 0.4°
-      (python examples/chen2009_table1.py --own-mu). A later 9th-order D-K iterate cancels
-      69 % and leaves it creeping, 14.8° off at 35,000 s.
+      pitch angle 47° off, where the printed K(z) in the same loop settles it within 0.4°
+      (python examples/chen2009_table1.py --own-mu). A later 9th-order D-K iterate cancelled
+      69 % and left it creeping, 14.8° off at 35,000 s (before issue 13's hinfsyn change).
   - key: plant.a0
     reason: >-
       Transform (31) coefficients are not printed. a0 and a1 put the poles of G(s) at -5 and
@@ -170,7 +170,7 @@ validation:
 
 # The certified μ below 1 (robust performance), and the mission: recovered and the three
 # attitude angles inside ±20° at the end of the storm run (held 600 s, the default). The
-# storm run fails it (pitch 52° off).
+# storm run fails it (pitch 47° off).
 # γ, the H-infinity norm of the unscaled closed loop, is not this μ design's criterion.
 gate:
   gamma_max: null

@@ -21,6 +21,7 @@ from magrobust.lti.weights import as_weight
 
 __all__ = [
     "CHEN2009_WEIGHTS",
+    "FIG1_WEIGHT_SIGNALS",
     "SKOGESTAD_DISTILLATION_GAIN",
     "SKOGESTAD_DISTILLATION_WEIGHTS",
     "chen2009_plant",
@@ -39,6 +40,18 @@ CHEN2009_WEIGHTS = MappingProxyType(
     }
 )
 """The weights printed in Chen, Jing & Li (2009), §V.A, as :func:`as_weight` specs."""
+
+FIG1_WEIGHT_SIGNALS = MappingProxyType(
+    {
+        "W0": ("w", "d"),
+        "Wn": ("n", "n_w"),
+        "W1": ("u", "z1"),
+        "Wact": ("u_pert", "u_act"),
+        "W2": ("y_plant", "z2"),
+        "Wunc": ("u", "z_unc"),
+    }
+)
+"""(input signal, output signal) of each weight in the assumed Fig. 1 interconnection."""
 
 SKOGESTAD_DISTILLATION_GAIN = ((87.8, -86.4), (108.2, -109.6))
 """Steady-state gain matrix G0 of the distillation column, S&P (2005) eq. (8.143)."""
@@ -130,15 +143,7 @@ def fig1_plant(G, weights, *, name: str = "fig1") -> PartitionedPlant:
     -------
     PartitionedPlant
     """
-    # (input signal, output signal) of each weight in the interconnection
-    wiring = {
-        "W0": ("w", "d"),
-        "Wn": ("n", "n_w"),
-        "W1": ("u", "z1"),
-        "Wact": ("u_pert", "u_act"),
-        "W2": ("y_plant", "z2"),
-        "Wunc": ("u", "z_unc"),
-    }
+    wiring = FIG1_WEIGHT_SIGNALS
     missing = sorted(set(wiring) - set(map(str, weights)))
     if missing:
         raise InvalidInputError(f"weights {missing} are missing for the Fig. 1 interconnection")

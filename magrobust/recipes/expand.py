@@ -25,6 +25,7 @@ import yaml
 
 from magrobust.lti.examples import (
     CHEN2009_WEIGHTS,
+    FIG1_WEIGHT_SIGNALS,
     SKOGESTAD_DISTILLATION_GAIN,
     SKOGESTAD_DISTILLATION_WEIGHTS,
 )
@@ -66,14 +67,7 @@ def plant_system(plant) -> dict:
 
 def _chen2009_fig1(plant, weights: dict) -> dict:
     specs = {**CHEN2009_WEIGHTS, **weights}
-    wiring = {  # weight: (input signal, output signal), in the order of the paper's builder
-        "W0": ("w", "d"),
-        "Wn": ("n", "n_w"),
-        "W1": ("u", "z1"),
-        "Wact": ("u_pert", "u_act"),
-        "W2": ("y_plant", "z2"),
-        "Wunc": ("u", "z_unc"),
-    }
+    wiring = FIG1_WEIGHT_SIGNALS  # in the order of the paper's builder
     systems = {
         key: {"weight": specs[key], "input": signal_in, "output": signal_out}
         for key, (signal_in, signal_out) in wiring.items()

@@ -50,6 +50,7 @@ import numpy as np
 import slycot
 
 from magrobust.errors import InvalidInputError, SolverError
+from magrobust.synthesis.dscale_realization import Sections as _Sections
 from magrobust.synthesis.dscale_realization import realization_error, realize
 from magrobust.synthesis.dscale_start import (
     ROOT_RANGE_FACTOR,
@@ -131,26 +132,6 @@ class MagnitudeFit:
     weighted_max_error_db: float
     min_damping: float
     notes: tuple[str, ...] = field(default=())
-
-
-@dataclass(frozen=True)
-class _Sections:
-    """Pole or zero set as second-order sections plus an optional first-order one.
-
-    Frequencies are in units of the grid centre frequency.
-    """
-
-    pair_wn: np.ndarray  # natural frequencies of s² + 2ζω_n s + ω_n²
-    pair_zeta: np.ndarray  # their damping ratios (> 1 for two real roots)
-    single: np.ndarray  # ω_0 of s + ω_0, length 0 or 1
-
-    def roots(self) -> np.ndarray:
-        """Roots (negative real parts); real pairs computed without cancellation."""
-        wn, zeta = self.pair_wn, self.pair_zeta
-        disc = np.sqrt(zeta.astype(complex) ** 2 - 1.0)
-        first = -wn * (zeta + disc)  # the larger root of a real pair
-        second = np.where(zeta > 1.0, wn * wn / first, -wn * (zeta - disc))
-        return np.concatenate([first, second, -self.single])
 
 
 # ---------------------------------------------------------------------------------------------

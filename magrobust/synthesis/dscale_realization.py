@@ -18,23 +18,40 @@ unless a merged (observer-form) block is clearly better and keeps the poles.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from itertools import combinations
-from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-if TYPE_CHECKING:  # the fit's pole and zero sets; imported for annotations only
-    from magrobust.synthesis.dscale_fit import _Sections as Sections
-
-__all__ = ["realization_error", "realize"]
+__all__ = ["Sections", "realization_error", "realize"]
 
 _MAX_PAIRINGS = 256  # groupings of roots into cascade sections that are scored
 _PAIRINGS_MEASURED = 6  # the best-scored ones are realized and measured
 _MERGED_MAX_ORDER = 10  # largest order tried in observer form
 _MERGED_PREFERENCE = 2.0  # a merged block must be this much more accurate to be used
 _EIGENVALUE_RTOL = 1e-10  # of |Re p|: a merged block whose eigenvalues miss the poles is rejected
+
+
+@dataclass(frozen=True)
+class Sections:
+    """Pole or zero set as second-order sections plus an optional first-order one.
+
+    Frequencies are in units of the grid centre frequency.
+    """
+
+    pair_wn: np.ndarray  # natural frequencies of s² + 2ζω_n s + ω_n²
+    pair_zeta: np.ndarray  # their damping ratios (> 1 for two real roots)
+    single: np.ndarray  # ω_0 of s + ω_0, length 0 or 1
+
+    def roots(self) -> np.ndarray:
+        """Roots (negative real parts); real pairs computed without cancellation."""
+        wn, zeta = self.pair_wn, self.pair_zeta
+        disc = np.sqrt(zeta.astype(complex) ** 2 - 1.0)
+        first = -wn * (zeta + disc)  # the larger root of a real pair
+        second = np.where(zeta > 1.0, wn * wn / first, -wn * (zeta - disc))
+        return np.concatenate([first, second, -self.single])
 
 
 def _units(sec: Sections):

@@ -340,18 +340,38 @@ def build_loop(spec, elements: list, weight_system) -> BuiltLoop:
     return _partitioned(spec, sizes, lft, systems)
 
 
+def _wired_signals(spec, name: str) -> tuple[str, str] | None:
+    """(output, input) signals of the one system that is exactly the element ``name``, if any.
+
+    Such a Δ block keeps the recipe's signal names on its channels (``z_unc ← w_unc``).
+    """
+    owners = [s for s in spec.systems.values() if s.uncertain and name in s.uncertain]
+    if len(owners) != 1 or owners[0].uncertain != [name] or owners[0].diagonal != 1:
+        return None
+    listed = {*spec.w, *spec.u, *spec.z, *spec.y}
+    signals = owners[0].output, owners[0].input
+    return None if listed.intersection(signals) else signals
+
+
+def _channel_names(signal: str, size: int) -> list[str]:
+    return [signal] if size == 1 else [f"{signal}[{i}]" for i in range(size)]
+
+
 def _partitioned(spec, sizes: dict, lft, systems: dict) -> BuiltLoop:
     delta, delta_w, delta_z = [], [], []
     synthesis_blocks, analysis_blocks, covered = [], [], []
     counts: dict[str, int] = {}
+    counts_all = {name: list(lft.names).count(name) for name in lft.names}
     for row, name, reps in zip(lft.blocks, lft.names, lft.repetitions, strict=True):
         element = lft.elements[name]
         rows, cols = (reps, reps) if row[1] == 0 else (int(row[0]), int(row[1]))
         index = counts.get(name, 0)
         counts[name] = index + 1
         tag = name if index == 0 else f"{name}#{index + 1}"
-        delta_w += [f"dw_{tag}[{i}]" for i in range(rows)]
-        delta_z += [f"dz_{tag}[{i}]" for i in range(cols)]
+        wired = _wired_signals(spec, name) if index == 0 and counts_all[name] == 1 else None
+        w_name, z_name = wired if wired else (f"dw_{tag}", f"dz_{tag}")
+        delta_w += _channel_names(w_name, rows)
+        delta_z += _channel_names(z_name, cols)
         analysis = (int(row[0]), int(row[1]))
         synthesis = (reps, 0) if element.kind == "ureal" else analysis
         if element.kind == "ureal":

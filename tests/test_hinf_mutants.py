@@ -94,8 +94,8 @@ def test_bisection_bracket_errors():
     with pytest.raises(InfeasibleError) as err:
         hinf_riccati.bisect(test, (0.5, 1.0), 1e-3)
     assert str(err.value) == (
-        "the γ bracket [0.5, 1] is infeasible: no stabilizing controller was found for γ = 1; "
-        "raise the upper end of gamma_range"
+        "the γ bracket [0.5, 1] is infeasible: SB10FD gave no stabilizing controller within "
+        "γ = 1; raise the upper end of gamma_range"
     )
     for bad in [(1.0, 1.0), (2.0, 1.0), (-1.0, 1.0), (0.0, float("inf"))]:
         with pytest.raises(InvalidInputError) as err:

@@ -49,6 +49,11 @@ from magrobust.sim.fsw.lti_controller import (
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 
+# The flown poles are eigenvalues of K(z)'s realization, clustered near z = 1 (0.94-0.998),
+# so rounding moves them by about 1e-9 relative, differently per BLAS kernel (1.2e-9 seen with
+# OPENBLAS_CORETYPE=Prescott); a wrong mapping (σ, Ts) moves them by 1e-3 or more.
+_POLE_RTOL = 1e-7
+
 
 def _document(name: str) -> dict:
     """A shipped recipe as a plain dict (assumptions dropped: the tests change the values)."""
@@ -254,7 +259,7 @@ def test_mu_flight_controller_takes_the_transform_scaled_by_sigma(method):
     # K(s/σ) discretized by ZOH: each pole p of the printed K(s) flies as exp(σ p T)
     expected = np.sort(np.exp(sigma * np.array(CHEN2009_K_S_ZPK["poles"]) * 0.1))
     flown = np.sort(np.linalg.eigvals(controller.realization.A).real)
-    np.testing.assert_allclose(flown, expected, rtol=1e-9)
+    np.testing.assert_allclose(flown, expected, rtol=_POLE_RTOL)
     # and the DC gain K(0) is unchanged by s → s/σ (-7.9542 · ∏z/∏p of the printed K(s))
     assert control.dcgain(controller.realization) == pytest.approx(control.dcgain(K), rel=1e-6)
 
@@ -269,7 +274,7 @@ def test_mu_flight_controller_without_scaling_flies_K_z_itself():
     assert (controller.a0, controller.a1, controller.b0) == (0.11235, 5.02247, 0.006)
     expected = np.sort(np.exp(np.array(CHEN2009_K_S_ZPK["poles"]) * 0.1))
     flown = np.sort(np.linalg.eigvals(controller.realization.A).real)
-    np.testing.assert_allclose(flown, expected, rtol=1e-9)
+    np.testing.assert_allclose(flown, expected, rtol=_POLE_RTOL)
 
 
 def test_mu_flight_controller_needs_K_z():

@@ -133,7 +133,8 @@ def certify_delta(stack, delta_unit, real_only=False):
         top = top.real
     lower = np.abs(top)
     ok = lower > 0
-    delta = np.zeros_like(delta_unit)
+    # complex unless both are real: a real Δ direction over a complex λ stays complex
+    delta = np.zeros(delta_unit.shape, dtype=np.result_type(delta_unit, top))
     delta[ok] = delta_unit[ok] / top[ok, None, None]
     return lower, delta
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import re
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -181,7 +182,8 @@ MALFORMED = [
     ),
     (
         "absolute path",
-        FLAGSHIP + "\nexport: {controller_json: /tmp/k.json}\n",
+        # any absolute path (this one: the system's temporary folder) is refused
+        FLAGSHIP + f"\nexport: {{controller_json: {Path(tempfile.gettempdir()) / 'k.json'}}}\n",
         "export.controller_json",
         "relative",
     ),

@@ -353,10 +353,6 @@ def _wired_signals(spec, name: str) -> tuple[str, str] | None:
     return None if listed.intersection(signals) else signals
 
 
-def _channel_names(signal: str, size: int) -> list[str]:
-    return [signal] if size == 1 else [f"{signal}[{i}]" for i in range(size)]
-
-
 def _partitioned(spec, sizes: dict, lft, systems: dict) -> BuiltLoop:
     delta, delta_w, delta_z = [], [], []
     synthesis_blocks, analysis_blocks, covered = [], [], []
@@ -370,8 +366,8 @@ def _partitioned(spec, sizes: dict, lft, systems: dict) -> BuiltLoop:
         tag = name if index == 0 else f"{name}#{index + 1}"
         wired = _wired_signals(spec, name) if index == 0 and counts_all[name] == 1 else None
         w_name, z_name = wired if wired else (f"dw_{tag}", f"dz_{tag}")
-        delta_w += _channel_names(w_name, rows)
-        delta_z += _channel_names(z_name, cols)
+        delta_w += _labels(w_name, rows)
+        delta_z += _labels(z_name, cols)
         analysis = (int(row[0]), int(row[1]))
         synthesis = (reps, 0) if element.kind == "ureal" else analysis
         if element.kind == "ureal":

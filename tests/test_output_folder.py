@@ -312,6 +312,28 @@ def test_a_signal_while_writing_removes_the_staging_folder(tmp_path, sig, code):
     assert not (tmp_path / "out").exists()
 
 
+def _wait_until_numpy_is_loading(pid: int, timeout_s: float = 60.0) -> None:
+    """Wait until the child maps numpy's libraries (Linux /proc/PID/maps).
+
+    magrobust installs its interrupt hook before its heavy imports, numpy first among them;
+    a SIGINT sent earlier (in the interpreter's own start-up) is not magrobust's to handle,
+    and a fixed sleep made the test depend on the machine's load.  Where /proc is missing,
+    fall back to a short sleep.
+    """
+    maps = Path(f"/proc/{pid}/maps")
+    if not maps.exists():
+        time.sleep(0.3)
+        return
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            if "numpy" in maps.read_text():
+                return
+        except OSError:  # the process already ended
+            return
+        time.sleep(0.002)
+
+
 def test_sigint_during_start_up_is_one_line(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     process = subprocess.Popen(
@@ -323,8 +345,8 @@ def test_sigint_during_start_up_is_one_line(tmp_path):
         text=True,
         preexec_fn=_default_sigint,
     )
-    time.sleep(0.3)  # python-control, scipy and numba are still being imported
-    process.send_signal(signal.SIGINT)
+    _wait_until_numpy_is_loading(process.pid)
+    process.send_signal(signal.SIGINT)  # python-control, scipy and numba are being imported
     _, stderr = process.communicate(timeout=60)
     if process.returncode == 0:
         pytest.skip("the imports finished within 0.3 s on this machine")
